@@ -1,0 +1,59 @@
+"""Small helpers that turn bad configuration into a `ValueError` naming the field."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["check_range", "check_choice", "reject_unknown"]
+
+
+def check_range(
+    name: str,
+    value: Any,
+    low: float = -np.inf,
+    high: float = np.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> None:
+    """Raise `ValueError` unless every element of ``value`` is finite and in the range.
+
+    Parameters
+    ----------
+    name : str
+        Field name used in the message.
+    value : float or array_like
+        Value to check (arrays are checked elementwise, for per-env parameters).
+    low, high : float
+        Bounds of the allowed range.
+    low_open, high_open : bool
+        Exclude the bound itself.
+    """
+    arr = np.asarray(value, dtype=float)
+    lo = "(" if low_open else "["
+    hi = ")" if high_open else "]"
+    allowed = f"{lo}{low:g}, {high:g}{hi}"
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite and in {allowed}, got {value!r}")
+    ok_low = arr > low if low_open else arr >= low
+    ok_high = arr < high if high_open else arr <= high
+    if not (np.all(ok_low) and np.all(ok_high)):
+        raise ValueError(f"{name} must be in {allowed}, got {value!r}")
+
+
+def check_choice(name: str, value: Any, allowed: Iterable[Any]) -> None:
+    """Raise `ValueError` unless ``value`` is one of ``allowed``."""
+    options = tuple(allowed)
+    if value not in options:
+        raise ValueError(f"{name} must be one of {options!r}, got {value!r}")
+
+
+def reject_unknown(what: str, given: Mapping[str, Any], known: Iterable[str]) -> None:
+    """Raise `ValueError` for keys of ``given`` that are not in ``known``."""
+    known = tuple(known)
+    unknown = sorted(set(given) - set(known))
+    if unknown:
+        raise ValueError(f"unknown {what} {unknown!r}; allowed: {sorted(known)!r}")

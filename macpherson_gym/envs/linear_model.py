@@ -1,0 +1,189 @@
+"""The linearisation an env publishes, so that LQR/MPC are designed on exactly what RL meets.
+
+States are the model's coordinates measured relative to the road under the tyre (positions minus
+``VERTICAL_SHIFT * z_r``), so the road enters only through its velocity ``w = dz_r/dt``, white on
+ISO 8608 roads at constant speed, and the passive car is asymptotically stable in them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import numpy as np
+from scipy.linalg import expm
+
+from ..actuator import ActuatorConfig
+from ..rewards import BUMP_STOP_SCALE_M, RewardWeights
+from ..sim import Integrator
+
+__all__ = ["LinearModel", "build_linear_model", "zoh"]
+
+#: Outputs that do not change under a rigid vertical shift of car and road.
+INVARIANT_OUTPUTS = (
+    "body_vel_mps",
+    "body_acc_mps2",
+    "wheel_vel_mps",
+    "suspension_travel_m",
+    "travel_rate_mps",
+    "tyre_deflection_m",
+    "dynamic_tyre_load_n",
+    "camber_deg",
+    "track_change_m",
+)
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """Continuous and discrete linear models of an env about its static equilibrium.
+
+    Continuous: ``dx/dt = a x + b u + e w``, with ``u`` the action (dimensionless, force
+    ``u * force_limit_n``) and ``w`` the road velocity [m/s]; ``x`` holds ``state_names`` (the
+    actuator force is a state only with a lag).
+
+    Discrete (zero-order hold of ``u`` and ``w`` over ``dt``): ``x[k+1] = ad x[k] + bd u[k] +
+    ed w[k]`` over ``discrete_state_names``, which always end with the actuator force and then
+    the delay buffer (oldest first), as the observation does.
+
+    ``outputs[name] = (c, d_u, d_w)`` gives a physical output after a step, ``c x[k+1] +
+    d_u u[k] + d_w w``, on the discrete state (the force after a step is a discrete state even
+    for an ideal actuator, so ``d_u`` is zero but for the effort term). ``terms[name]`` is the same for each reward
+    term's dimensionless quantity; the term is ``weights.<name> * quantity**2`` (so
+    :meth:`cost_matrices` gives the stage cost). ``c_obs`` maps ``x[k+1]`` to the observation (without
+    preview and noise; ``d_obs`` is zero).
+    """
+
+    state_names: tuple[str, ...]
+    a: np.ndarray
+    b: np.ndarray
+    e: np.ndarray
+    dt: float
+    discrete_state_names: tuple[str, ...]
+    ad: np.ndarray
+    bd: np.ndarray
+    ed: np.ndarray
+    outputs: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    terms: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    c_obs: np.ndarray
+    d_obs: np.ndarray
+    weights: RewardWeights
+    force_limit_n: float
+    notes: tuple[str, ...] = field(default=())
+
+    def cost_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(Q, R, N)`` of the stage cost ``x'Qx + u'Ru + 2x'Nu`` on ``(x[k+1], u[k])``."""
+        n = self.ad.shape[0]
+        q, r, nn = np.zeros((n, n)), np.zeros((1, 1)), np.zeros((n, 1))
+        for name, (c, d_u, _) in self.terms.items():
+            w = getattr(self.weights, name)
+            q += w * np.outer(c, c)
+            r += w * np.outer(d_u, d_u)
+            nn += w * np.outer(c, d_u)
+        return q, r, nn
+
+
+def zoh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold discretisation ``(ad, bd)`` of ``dx/dt = a x + b u``."""
+    n, m = a.shape[0], b.shape[1]
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = a, b
+    phi = expm(block * dt)
+    return phi[:n, :n], phi[:n, n:]
+
+
+def build_linear_model(
+    model: ModuleType,
+    params,
+    actuator: ActuatorConfig,
+    integrator: Integrator,
+    weights: RewardWeights,
+    obs_channels,
+    has_camber: bool,
+) -> LinearModel:
+    """Linear model of an env; see :class:`LinearModel`."""
+    a_m, b_m, e_m, c_m, d_m = model.linearize(params)
+    n_q = model.VERTICAL_SHIFT.size
+    shift = np.concatenate([model.VERTICAL_SHIFT, np.zeros(n_q)])
+    residual = a_m @ shift + e_m[:, 0]
+    if not np.allclose(residual, 0.0, atol=1e-9 * max(1.0, np.abs(a_m).max())):
+        raise AssertionError("model is not invariant to a rigid vertical shift")
+    e_w = e_m[:, 1] - shift
+    f_lim, tau, nx = actuator.force_limit_n, actuator.time_constant_s, a_m.shape[0]
+    names = tuple(
+        f"{name}_minus_road" if i < n_q and model.VERTICAL_SHIFT[i] else name
+        for i, name in enumerate(model.STATE_NAMES)
+    )
+    if actuator.has_lag:
+        a = np.block([[a_m, b_m], [np.zeros((1, nx)), np.array([[-1.0 / tau]])]])
+        b = np.concatenate([np.zeros(nx), [f_lim / tau]])[:, None]
+        e = np.concatenate([e_w, [0.0]])[:, None]
+        ad0, bde = zoh(a, np.hstack([b, e]), integrator.dt)
+        bd0, ed0 = bde[:, :1], bde[:, 1:]
+        cont_names = names + ("actuator_force_n",)
+    else:
+        a, b, e = a_m, b_m * f_lim, e_w[:, None]
+        adm, bde = zoh(a, np.hstack([b, e]), integrator.dt)
+        # the force after a step is the command itself: F[k+1] = f_lim u[k]
+        ad0 = np.block([[adm, np.zeros((nx, 1))], [np.zeros((1, nx + 1))]])
+        bd0 = np.concatenate([bde[:, :1], [[f_lim]]])
+        ed0 = np.concatenate([bde[:, 1:], [[0.0]]])
+        cont_names = names
+    ad, bd, ed = _with_delay(ad0, bd0, ed0, actuator.delay_steps)
+    n = ad.shape[0]
+    disc_names = names + ("actuator_force_n",)
+    disc_names += tuple(f"delayed_action_{i}" for i in range(actuator.delay_steps))
+    zeros_u = np.zeros(1)
+
+    def row(c_model, d_force, d_w):
+        # after a step the applied force is the discrete state's force entry
+        c = np.zeros(n)
+        c[:nx], c[nx] = c_model, d_force
+        return c, zeros_u, np.asarray(float(d_w))
+
+    out_rows = {name: (c_m[i], d_m[i]) for i, name in enumerate(model.OUTPUT_NAMES)}
+    outputs = {k: row(out_rows[k][0], out_rows[k][1][0], out_rows[k][1][2]) for k in INVARIANT_OUTPUTS}
+    outputs["actuator_force_n"] = row(np.zeros(nx), 1.0, 0.0)
+    static_load = float(np.mean(params.static_tyre_load_n))
+    terms = {
+        "comfort": outputs["body_acc_mps2"],
+        "handling": _scaled(outputs["dynamic_tyre_load_n"], 1.0 / static_load),
+        "camber": outputs["camber_deg"],
+        "travel": _scaled(outputs["suspension_travel_m"], 1.0 / float(np.mean(params.travel_limit_m))),
+        "effort": (np.zeros(n), np.ones(1), np.asarray(0.0)),
+    }
+    if not has_camber:
+        del terms["camber"]
+    c_obs = np.array([outputs[name][0] / scale for name, scale in obs_channels])
+    if actuator.delay_steps:
+        c_obs = np.vstack([c_obs, np.eye(n)[nx + 1 :]])
+    d_obs = np.zeros((c_obs.shape[0], 1))
+    notes = [f"bump stops (reward scale {BUMP_STOP_SCALE_M} m) and tyre lift-off are not linear"]
+    if actuator.mode == "semi_active":
+        notes.append("semi-active mode is not linear: this is the model of the active actuator")
+    if actuator.delay_steps:
+        notes.append("the continuous model has no delay; the discrete one holds it exactly")
+    return LinearModel(
+        state_names=cont_names, a=a, b=b, e=e, dt=integrator.dt, discrete_state_names=disc_names,
+        ad=ad, bd=bd, ed=ed, outputs=outputs, terms=terms, c_obs=c_obs, d_obs=d_obs,
+        weights=weights, force_limit_n=f_lim, notes=tuple(notes),
+    )  # fmt: skip
+
+
+def _with_delay(ad0, bd0, ed0, delay: int):
+    """Append a buffer of ``delay`` past actions (oldest first) feeding ``bd0``."""
+    if delay == 0:
+        return ad0, bd0, ed0
+    n0 = ad0.shape[0]
+    n = n0 + delay
+    ad = np.zeros((n, n))
+    ad[:n0, :n0] = ad0
+    ad[:n0, n0] = bd0[:, 0]  # the oldest buffered action drives the actuator
+    ad[n0 : n - 1, n0 + 1 :] = np.eye(delay - 1)
+    bd = np.zeros((n, 1))
+    bd[-1, 0] = 1.0
+    ed = np.concatenate([ed0, np.zeros((delay, 1))])
+    return ad, bd, ed
+
+
+def _scaled(row, s):
+    return row[0] * s, row[1] * s, row[2] * s

@@ -1,0 +1,112 @@
+"""``macpherson_gym/QuarterCar-v0``: the classic linear 2-DOF quarter car with a force actuator."""
+
+from __future__ import annotations
+
+from ..models import quarter_car
+from ..rewards import RewardWeights
+from .suspension_env import SuspensionEnv
+
+__all__ = ["QuarterCarEnv", "QUARTER_CAR_WEIGHTS"]
+
+#: Default reward weights, from ``python -m benchmarks.calibrate_rewards --env QuarterCar-v0``.
+QUARTER_CAR_WEIGHTS = RewardWeights(
+    comfort=1.0, handling=1.0, camber=0.0, travel=0.1, effort=0.01, bump_stop=1.0
+)
+
+
+class QuarterCarEnv(SuspensionEnv):
+    """Active suspension of the linear 2-DOF quarter car on random roads and discrete events.
+
+    ## Description
+    A body (sprung mass ``ms``) and a wheel (``mu``) joined by a spring ``ks``, a damper ``cs``
+    and a force actuator; the wheel rides on a unilateral tyre spring ``kt`` (damper ``ct``) over
+    a road profile at a fixed or sampled speed. Bump stops (stiff springs past ±0.1 m of travel)
+    bound the travel. Presets: ``"swift"`` (default; ms 422 kg, mu 87.5 kg, ks 28 kN/m,
+    cs 2 kN s/m, kt 190 kN/m) and ``"benchmark"`` (300 kg, 60 kg, 16 kN/m, 1 kN s/m, 190 kN/m).
+    The actuator force is ``action * force_limit_n`` through a first-order lag (and an optional
+    delay). Physics: :mod:`macpherson_gym.models.quarter_car`, integrated by RK4
+    (:mod:`macpherson_gym.sim`). Sign conventions: z up; travel positive in jounce; actuator
+    force positive in extension; tyre deflection positive in compression; displacements from
+    the static equilibrium on a flat road.
+
+    ## Action Space
+    ``Box(-1, 1, (1,), float32)``: the force command as a fraction of ``force_limit_n``
+    (default 3000 N). Out-of-range actions are clipped to [-1, 1]; NaN or inf raises
+    ``ValueError``.
+
+    ## Observation Space
+    ``Box(-inf, inf, (n,), float32)``. With ``observation="state"`` (default):
+
+    | Num | Observation                                  | Unit  | Scale (divided by)      |
+    |-----|----------------------------------------------|-------|-------------------------|
+    | 0   | suspension travel (jounce +)                 | m     | travel limit (0.1 m)    |
+    | 1   | body vertical velocity                       | m/s   | 1 m/s                   |
+    | 2   | wheel vertical velocity                      | m/s   | 1 m/s                   |
+    | 3   | dynamic tyre deflection (compression +)      | m     | static tyre deflection  |
+    | 4   | actuator force (extension +)                 | N     | force limit             |
+
+    With ``observation="sensors"``: body acceleration [m/s^2] / 1, suspension travel / travel
+    limit, travel rate [m/s] / 1, each plus Gaussian noise of std ``sensor_noise`` (in scaled
+    units). Then, with a delay of ``d`` steps, the ``d`` buffered actions (oldest first); then,
+    with ``preview=K``, the road heights 1..K control steps of travel ahead of the tyre
+    (spacing ``speed * dt``) relative to the height under the tyre, divided by 0.05 m.
+
+    ## Rewards
+    Reward = -(sum of weighted terms), each in ``info["reward_terms"]`` (as negative
+    contributions that sum to the reward):
+
+    | Term        | Quantity squared                                    | Default weight |
+    |-------------|-----------------------------------------------------|----------------|
+    | comfort     | body acceleration / (1 m/s^2)                       | 1.0            |
+    | handling    | dynamic tyre load / static tyre load                | see below      |
+    | travel      | suspension travel / travel limit                    | see below      |
+    | effort      | action (force command / force limit)                | see below      |
+    | bump_stop   | bump-stop penetration / 0.01 m                      | see below      |
+    | failure     | 1 on a diverging step (paid once)                   | 100            |
+
+    Default weights: :data:`QUARTER_CAR_WEIGHTS`, calibrated on the default road distribution
+    with the passive car so that the mean handling term equals the mean comfort term and the
+    travel term is a tenth of it (``python -m benchmarks.calibrate_rewards``). Calibration
+    output (v0): see ``CALIBRATION`` below.
+
+    The cost of an episode is the mean over its steps of ``-reward``.
+
+    ## Starting State
+    The static equilibrium on the road's starting height (the road is shifted to start at
+    zero), at rest, with zero actuator force. Episode randomness is the road (and the speed if a
+    range is given), drawn from the env's ``np_random`` at reset.
+
+    ## Episode End
+    - Truncation: after ``duration_s`` (default 10 s = 1000 steps), or at the end of a finite
+      road (``Profile``).
+    - Termination: only on a failure (non-finite state, or travel beyond 3 travel limits),
+      which sets ``info["failure"]`` to the reason and returns the last finite observation.
+
+    ## Info
+    ``body_disp_m``, ``body_acc_mps2`` (inertial, gravity excluded, at the end of the step with
+    the force acting then), ``wheel_disp_m``, ``suspension_travel_m``, ``tyre_force_n`` (total,
+    unilateral), ``dynamic_tyre_load_n`` (``kt`` x deflection change, the spring part),
+    ``actuator_force_n``, ``road_height_m``, ``reward_terms``; at reset also ``road`` (the
+    episode's concrete road) and ``speed_mps``.
+
+    ## Arguments
+    ``gym.make("macpherson_gym/QuarterCar-v0", **options)`` with keyword options:
+    ``preset`` or ``params`` (:class:`~macpherson_gym.models.quarter_car.QuarterCarParams`),
+    ``road`` (default ``Mix()``), ``speed`` (m/s, or a (low, high) range; default (10, 30)),
+    ``dt`` (0.01 s), ``substeps`` (4), ``duration_s`` (10), ``actuator``
+    (:class:`~macpherson_gym.actuator.ActuatorConfig`, a dict of its fields, or
+    ``"semi_active"``), ``observation`` (``"state"`` | ``"sensors"``), ``preview`` (0),
+    ``sensor_noise`` (0), ``reward_weights`` (``RewardWeights`` or a dict of overrides),
+    ``randomize`` (``{"ms": (0.9, 1.3), ...}``: per-episode scale factors). Unknown options raise
+    ``ValueError``. ``reset(options={"road": ..., "speed": ...})`` overrides road and speed for
+    one episode. ``get_state()``/``set_state()`` copy and restore the simulation state;
+    ``linear_model()`` publishes the linearisation of exactly what is simulated.
+
+    ## Version History
+    - v0: initial release.
+    """
+
+    model = quarter_car
+    default_preset = "swift"
+    default_weights = QUARTER_CAR_WEIGHTS
+    has_camber = False

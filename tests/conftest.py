@@ -1,0 +1,29 @@
+"""Shared fixtures."""
+
+import gymnasium as gym
+import pytest
+
+import macpherson_gym  # noqa: F401  (registers the envs)
+
+ENV_IDS = ["macpherson_gym/QuarterCar-v0"]
+
+
+@pytest.fixture(params=ENV_IDS)
+def env_id(request):
+    return request.param
+
+
+def rollout(env, seed, actions, options=None):
+    """Observations, rewards and infos of a rollout with a fixed action sequence."""
+    obs, info = env.reset(seed=seed, options=options)
+    out = [(obs, 0.0, info)]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append((obs, r, info))
+        if term or trunc:
+            break
+    return out
+
+
+def make(env_id, **kwargs):
+    return gym.make(env_id, **kwargs)

@@ -114,7 +114,10 @@ def wk_weight(signal: ArrayLike, dt: float, *, remove_mean: bool = True) -> np.n
     end of the record does not wrap onto its start. The filter's start-up transient is therefore
     kept, as in a real vibration meter. Removing the mean first (``Wk(0) = 0`` removes it anyway
     in steady state) stops a constant offset, e.g. gravity left in the signal, from producing a
-    spurious start transient. The response above Nyquist is, necessarily, ignored.
+    spurious start transient. The response above Nyquist is, necessarily, ignored; because Wk
+    is not zero at Nyquist (0.25 at 50 Hz), the digital response is slightly non-causal and the
+    last few samples of a record that stops abruptly carry a small pre-echo (about 1 % of the
+    signal at the last sample, decaying as 1/distance from the end).
 
     Parameters
     ----------

@@ -52,7 +52,8 @@ def test_wk_weight_keeps_the_analogue_phase(f_hz):
     y = metrics.wk_weight(x, dt)
     h = metrics.wk_analogue(f_hz)
     expected = abs(h) * np.sin(2 * np.pi * f_hz * t + np.angle(h))
-    np.testing.assert_allclose(y[1000:], expected[1000:], atol=1e-3)
+    inner = slice(1000, -100)  # past the start-up transient, before the end's small pre-echo
+    np.testing.assert_allclose(y[inner], expected[inner], atol=1e-3)
 
 
 def test_wk_weight_does_not_wrap_the_end_onto_the_start():
@@ -121,8 +122,8 @@ def test_vdv_weighted_sine_closed_form(f_hz):
 
 
 def test_crest_factor_of_sine_and_zero_record():
-    _, x = _sine(2.0, 0.01, 10.0)
-    assert metrics.crest_factor(x) == pytest.approx(math.sqrt(2), rel=1e-6)
+    _, x = _sine(2.5, 0.01, 10.0)  # 40 samples a period: the crest is sampled
+    assert metrics.crest_factor(x) == pytest.approx(math.sqrt(2), rel=1e-9)
     assert math.isnan(metrics.crest_factor(np.zeros(10)))
 
 
@@ -206,7 +207,7 @@ def test_settling_time_is_measured_from_t0():
 def test_settling_time_of_step_around_final_value():
     dt, sigma = 0.01, 2.0
     t = np.arange(1000) * dt
-    step = 0.05 * (1 - np.exp(-sigma * t))  # largest deviation 0.05 from the final 0.05
+    step = 0.05 - 0.03 * np.exp(-sigma * t)  # from 0.02 to 0.05: largest deviation 0.03
     expected = math.log(50.0) / sigma
     assert metrics.settling_time(step, dt, final=0.05) == pytest.approx(expected, abs=dt)
     assert metrics.settling_time(step, dt, final="tail") == pytest.approx(expected, abs=dt)

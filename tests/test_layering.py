@@ -1,0 +1,37 @@
+"""The library's layers import only what they may."""
+
+import ast
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+STDLIB = set(sys.stdlib_module_names)
+
+
+def _imports(path):
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            yield node.module.split(".")[0]
+
+
+def test_models_and_roads_import_only_numpy():
+    files = list((ROOT / "macpherson_gym" / "models").glob("*.py"))
+    files.append(ROOT / "macpherson_gym" / "roads.py")
+    for path in files:
+        third_party = {m for m in _imports(path) if m not in STDLIB}
+        assert third_party <= {"numpy", "numba"}, (path.name, third_party)
+
+
+def test_library_never_imports_training_stack():
+    code = (
+        "import sys, gymnasium as gym, macpherson_gym, macpherson_gym.metrics;"
+        "[gym.make(i) for i in macpherson_gym._ENVS];"
+        "bad = {'torch', 'stable_baselines3', 'agents', 'train', 'benchmarks'} & set(sys.modules);"
+        "print(sorted(bad)); sys.exit(1 if bad else 0)"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd="/")
+    assert res.returncode == 0, res.stdout + res.stderr

@@ -8,9 +8,10 @@ from .suspension_env import SuspensionEnv
 
 __all__ = ["QuarterCarEnv", "QUARTER_CAR_WEIGHTS"]
 
-#: Default reward weights, from ``python -m benchmarks.calibrate_rewards --env QuarterCar-v0``.
+#: Default reward weights (v0), the output of
+#: ``python -m benchmarks.calibrate_rewards --env macpherson_gym/QuarterCar-v0``.
 QUARTER_CAR_WEIGHTS = RewardWeights(
-    comfort=1.0, handling=1.0, camber=0.0, travel=0.1, effort=0.01, bump_stop=1.0
+    comfort=1.0, handling=40.0, camber=0.0, travel=14.0, effort=0.896, bump_stop=0.896
 )
 
 
@@ -58,16 +59,19 @@ class QuarterCarEnv(SuspensionEnv):
     | Term        | Quantity squared                                    | Default weight |
     |-------------|-----------------------------------------------------|----------------|
     | comfort     | body acceleration / (1 m/s^2)                       | 1.0            |
-    | handling    | dynamic tyre load / static tyre load                | see below      |
-    | travel      | suspension travel / travel limit                    | see below      |
-    | effort      | action (force command / force limit)                | see below      |
-    | bump_stop   | bump-stop penetration / 0.01 m                      | see below      |
+    | handling    | dynamic tyre load / static tyre load                | 40.0           |
+    | travel      | suspension travel / travel limit                    | 14.0           |
+    | effort      | action (force command / force limit)                | 0.896          |
+    | bump_stop   | bump-stop penetration / 0.01 m                      | 0.896          |
     | failure     | 1 on a diverging step (paid once)                   | 100            |
 
-    Default weights: :data:`QUARTER_CAR_WEIGHTS`, calibrated on the default road distribution
-    with the passive car so that the mean handling term equals the mean comfort term and the
-    travel term is a tenth of it (``python -m benchmarks.calibrate_rewards``). Calibration
-    output (v0): see ``CALIBRATION`` below.
+    Default weights (:data:`QUARTER_CAR_WEIGHTS`) are calibrated on the default road
+    distribution with the passive car: the mean handling term equals the mean comfort term, the
+    travel term is a tenth of it, a command of RMS 0.1 costs 1 % of it and a 1 cm bump-stop
+    penetration as much as it. Output of
+    ``python -m benchmarks.calibrate_rewards --env macpherson_gym/QuarterCar-v0`` (100 episodes,
+    seeds 0-99): mean raw comfort 0.896 (body acceleration RMS 0.95 m/s^2), handling 0.0224
+    (tyre-load ratio RMS 0.15), travel 0.00640 (travel RMS 6.4 mm), no bump-stop contact.
 
     The cost of an episode is the mean over its steps of ``-reward``.
 

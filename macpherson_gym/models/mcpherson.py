@@ -125,7 +125,7 @@ def _evaluate(state, force_n, road_z_m, road_zdot_mps, p: McPhersonParams) -> _T
     )
     m11 = p.ms + p.mu
     m12 = p.mu * c.dz
-    m22 = p.mu * (c.dy * c.dy + c.dz * c.dz) + p.Iu * pose.dphi * pose.dphi
+    m22 = p.mu * (c.dy * c.dy + c.dz * c.dz) 
     det = m11 * m22 - m12 * m12
     return _Terms(
         pose=pose,

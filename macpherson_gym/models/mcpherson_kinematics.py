@@ -172,7 +172,8 @@ def linkage_pose(theta, lk: Linkage) -> LinkagePose:
 
 def _admissible(theta, lk: Linkage) -> np.ndarray:
     """True where travel still increases with theta and the strut keeps a positive length."""
-    pose = linkage_pose(theta, lk)
+    with np.errstate(divide="ignore", invalid="ignore"):  # P may reach M in odd geometries
+        pose = linkage_pose(theta, lk)
     strut_length = (1.0 - STRUT_LOWER_POINT_FRACTION) * lk.axis_length0 + pose.strut
     return (pose.centre.dz > 0.0) & (strut_length > 0.0)
 

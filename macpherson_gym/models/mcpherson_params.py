@@ -73,11 +73,12 @@ class McPhersonParams:
 
     def _check_geometry(self) -> None:
         """Raise `ValueError` naming the hardpoints or travel limit if the linkage cannot work."""
-        lk = self.linkage
-        check_range("p_y, p_z (control-arm length |P - Q|)", lk.arm_length, MIN_LINK_LENGTH_M)
-        check_range("m_y, m_z (strut axis length |P - M|)", lk.axis_length0, MIN_LINK_LENGTH_M)
         arm_y, arm_z = self.p_y - self.q_y, self.p_z - self.q_z
-        sine = (arm_y * lk.axis0_z - arm_z * lk.axis0_y) / lk.arm_length
+        axis_y, axis_z = self.p_y - self.m_y, self.p_z - self.m_z
+        arm, axis = np.hypot(arm_y, arm_z), np.hypot(axis_y, axis_z)
+        check_range("p_y, p_z (control-arm length |P - Q|)", arm, MIN_LINK_LENGTH_M)
+        check_range("m_y, m_z (strut axis length |P - M|)", axis, MIN_LINK_LENGTH_M)
+        sine = (arm_y * axis_z - arm_z * axis_y) / (arm * axis)
         check_range(
             "m_y, m_z (|sin| of the angle between arm Q-P and strut axis P-M)",
             np.abs(sine),
@@ -156,7 +157,8 @@ class McPhersonParams:
 
     def replace(self, **changes: float) -> McPhersonParams:
         """Return a copy with some fields changed (validated again; unknown names raise)."""
-        reject_unknown("McPhersonParams field(s)", changes, (f.name for f in dataclasses.fields(self)))
+        known = (f.name for f in dataclasses.fields(self))
+        reject_unknown("McPhersonParams field(s)", changes, known)
         return dataclasses.replace(self, **changes)
 
 

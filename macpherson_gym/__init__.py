@@ -11,6 +11,7 @@ from gymnasium.envs.registration import register, registry
 __version__ = "0.1.0"
 
 _ENVS = {
+    "macpherson_gym/McPherson-v0": "macpherson_gym.envs.mcpherson:McPhersonEnv",
     "macpherson_gym/QuarterCar-v0": "macpherson_gym.envs.quarter_car:QuarterCarEnv",
 }
 

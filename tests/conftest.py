@@ -5,7 +5,7 @@ import pytest
 
 import macpherson_gym  # noqa: F401  (registers the envs)
 
-ENV_IDS = ["macpherson_gym/QuarterCar-v0"]
+ENV_IDS = ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0"]
 
 
 @pytest.fixture(params=ENV_IDS)

@@ -1,5 +1,6 @@
 """The Gymnasium environments."""
 
+from .mcpherson import McPhersonEnv
 from .quarter_car import QuarterCarEnv
 
-__all__ = ["QuarterCarEnv"]
+__all__ = ["McPhersonEnv", "QuarterCarEnv"]

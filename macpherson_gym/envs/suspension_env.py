@@ -36,6 +36,7 @@ INFO_KEYS = (
     "road_height_m",
 )
 FAILURE_TRAVEL_FACTOR = 3.0  # travel beyond this many travel limits counts as divergence
+FAILURE_ACC_MPS2 = 1e4  # [m/s^2] a body acceleration beyond ~1000 g counts as divergence
 
 
 class SuspensionEnv(gym.Env):
@@ -204,8 +205,9 @@ class SuspensionEnv(gym.Env):
             self.model, self.params, self.actuator, self.integrator, self._x, command,
             ep["road_z"][seg], ep["road_zd"][seg],
         )  # fmt: skip
-        out = self._outputs(x_new, k + 1) if np.all(np.isfinite(x_new)) else None
-        failure = self._failure(x_new, out)
+        ok = np.all(np.isfinite(x_new)) and np.all(self.model.valid_state(x_new[:-1], self.params))
+        out = self._outputs(x_new, k + 1) if ok else None
+        failure = self._failure(out)
         self._k = k + 1
         truncated = self._k >= ep["n_steps"]
         if failure:
@@ -246,14 +248,16 @@ class SuspensionEnv(gym.Env):
         out["_grid_index"] = i
         return out
 
-    def _failure(self, x_new, out) -> str:
+    def _failure(self, out) -> str:
         if out is None:
-            return "non-finite state"
+            return "non-finite state, or state outside the model's valid range"
         if not all(np.all(np.isfinite(out[key])) for key in INFO_KEYS):
-            return "non-finite output (state outside the model's valid range)"
+            return "non-finite output"
         limit = FAILURE_TRAVEL_FACTOR * self.params.travel_limit_m
         if np.any(np.abs(out["suspension_travel_m"]) > limit):
             return f"suspension travel beyond {limit:g} m"
+        if np.any(np.abs(out["body_acc_mps2"]) > FAILURE_ACC_MPS2):
+            return f"body acceleration beyond {FAILURE_ACC_MPS2:g} m/s^2"
         return ""
 
     def _observation(self, out) -> np.ndarray:

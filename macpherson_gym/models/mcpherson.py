@@ -60,7 +60,7 @@ from .linear import modes_from_state_matrix
 from .mcpherson_kinematics import LinkagePose, arm_angle_from_travel, linkage_pose
 from .mcpherson_linear import linearize
 from .mcpherson_params import PRESETS, McPhersonParams, preset
-from .quarter_car import G, OUTPUT_NAMES
+from .quarter_car import OUTPUT_NAMES, G
 
 __all__ = [
     "McPhersonParams",
@@ -72,6 +72,7 @@ __all__ = [
     "derivatives",
     "outputs",
     "strut_rate",
+    "valid_state",
     "equilibrium",
     "linearize",
     "linear_modes",
@@ -120,12 +121,11 @@ def _evaluate(state, force_n, road_z_m, road_zdot_mps, p: McPhersonParams) -> _T
     omega2 = omega * omega
     rhs_s = tyre - (p.ms + p.mu) * G - p.mu * c.ddz * omega2
     rhs_theta = (
-        (strut * pose.dstrut - (p.mu * G + bump_stop) * c.dz + tyre * t.dz + lateral * t.dy)
-        - (p.mu * (c.dy * c.ddy + c.dz * c.ddz) + p.Iu * pose.dphi * pose.ddphi) * omega2
-    )
+        strut * pose.dstrut - (p.mu * G + bump_stop) * c.dz + tyre * t.dz + lateral * t.dy
+    ) - (p.mu * (c.dy * c.ddy + c.dz * c.ddz) + p.Iu * pose.dphi * pose.ddphi) * omega2
     m11 = p.ms + p.mu
     m12 = p.mu * c.dz
-    m22 = p.mu * (c.dy * c.dy + c.dz * c.dz) 
+    m22 = p.mu * (c.dy * c.dy + c.dz * c.dz) + p.Iu * pose.dphi * pose.dphi
     det = m11 * m22 - m12 * m12
     return _Terms(
         pose=pose,
@@ -197,6 +197,13 @@ def outputs(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams) ->
         "bump_stop_penetration_m": terms.bump_over,
         "strut_length_change_m": pose.strut - design.strut,
     }
+
+
+def valid_state(state, params: McPhersonParams):
+    """True where the arm angle lies inside the linkage's valid (unfolded) range, shape (...)."""
+    low, high = params.arm_angle_range_rad
+    theta = state[..., 1]
+    return (theta > low) & (theta < high)
 
 
 def equilibrium(params: McPhersonParams | None = None) -> np.ndarray:

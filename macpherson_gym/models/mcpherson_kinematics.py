@@ -35,8 +35,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Linkage", "PointMotion", "LinkagePose", "build_linkage", "linkage_pose",
-           "arm_angle_range", "arm_angle_from_travel", "STRUT_LOWER_POINT_FRACTION"]
+__all__ = [
+    "Linkage",
+    "PointMotion",
+    "LinkagePose",
+    "build_linkage",
+    "linkage_pose",
+    "arm_angle_range",
+    "arm_angle_from_travel",
+    "STRUT_LOWER_POINT_FRACTION",
+]
 
 #: Place of the strut's lower point N on the line from P to M (mcpherson-model.md section 2).
 STRUT_LOWER_POINT_FRACTION = 1.0 / 3.0
@@ -178,7 +186,7 @@ def _admissible(theta, lk: Linkage) -> np.ndarray:
     return (pose.centre.dz > 0.0) & (strut_length > 0.0)
 
 
-def _range_edge(lk: Linkage, direction: float, n_grid: int = 360, n_bisect: int = 48):
+def _range_edge(lk: Linkage, direction: float, n_grid: int = 360, n_bisect: int = 32):
     """Arm angle where the admissible interval around theta = 0 ends, scanning one way."""
     shape = np.broadcast(*lk).shape
     grid = direction * np.linspace(0.0, 0.999 * np.pi, n_grid).reshape((-1,) + (1,) * len(shape))

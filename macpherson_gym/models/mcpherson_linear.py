@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .mcpherson_params import PRESETS, McPhersonParams
-from .quarter_car import G, OUTPUT_NAMES
+from .quarter_car import OUTPUT_NAMES, G
 
 __all__ = ["linearize", "second_order_matrices"]
 

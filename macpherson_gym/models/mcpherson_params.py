@@ -19,12 +19,21 @@ from .mcpherson_kinematics import (
 )
 from .quarter_car import G
 
-__all__ = ["McPhersonParams", "PRESETS", "preset", "MIN_LINK_LENGTH_M", "MIN_STRUT_ARM_SINE"]
+__all__ = [
+    "McPhersonParams",
+    "PRESETS",
+    "preset",
+    "MIN_LINK_LENGTH_M",
+    "MIN_STRUT_ARM_SINE",
+    "TRAVEL_RANGE_MARGIN",
+]
 
 MIN_LINK_LENGTH_M = 1e-3  # [m] shortest control arm |P - Q| and strut axis |P - M| accepted
 MIN_STRUT_ARM_SINE = 0.05  # [-] smallest |sin| of the angle between arm Q-P and strut axis P-M
 #: The closed form must stay valid to this multiple of the travel limit (bump-stop penetration).
 TRAVEL_RANGE_MARGIN = 1.5
+
+FloatArray = float | np.ndarray  # a scalar parameter, or one value per batch element
 
 _POSITIVE = ("ms", "mu", "ks", "kt", "wheel_radius", "travel_limit_m", "bump_stop_stiffness")
 _NON_NEGATIVE = ("Iu", "kl", "cs", "ct", "cl")
@@ -102,7 +111,8 @@ class McPhersonParams:
     @cached_property
     def linkage(self) -> Linkage:
         """Design constants of the linkage (see :mod:`.mcpherson_kinematics`)."""
-        return build_linkage(*(getattr(self, n) for n in _HARDPOINTS), self.wheel_radius)
+        hardpoints = {name: getattr(self, name) for name in _HARDPOINTS}
+        return build_linkage(**hardpoints, wheel_radius=self.wheel_radius)
 
     @cached_property
     def design_pose(self) -> LinkagePose:
@@ -125,17 +135,17 @@ class McPhersonParams:
         )
 
     @cached_property
-    def static_tyre_load_n(self) -> float:
+    def static_tyre_load_n(self) -> FloatArray:
         """Vertical tyre load at rest on a flat road [N]: the weight of the quarter car."""
         return (self.ms + self.mu) * G
 
     @cached_property
-    def static_tyre_deflection_m(self) -> float:
+    def static_tyre_deflection_m(self) -> FloatArray:
         """Tyre compression at rest on a flat road [m]."""
         return self.static_tyre_load_n / self.kt
 
     @cached_property
-    def strut_preload_n(self) -> float:
+    def strut_preload_n(self) -> FloatArray:
         """Strut spring force at the design pose [N], positive in compression (pushing apart).
 
         From the arm-rotation equilibrium ``-mu g z_C' + F0 s' + W z_T' = 0`` (W the static tyre
@@ -146,12 +156,12 @@ class McPhersonParams:
         return weight_moment / pose.dstrut
 
     @cached_property
-    def design_strut_length_m(self) -> float:
+    def design_strut_length_m(self) -> FloatArray:
         """Strut length |M - N| at the design pose [m]."""
         return (1.0 - STRUT_LOWER_POINT_FRACTION) * self.linkage.axis_length0
 
     @cached_property
-    def strut_free_length_m(self) -> float:
+    def strut_free_length_m(self) -> FloatArray:
         """Free length of the strut spring [m] that makes the design pose the equilibrium."""
         return self.design_strut_length_m + self.strut_preload_n / self.ks
 

@@ -46,6 +46,7 @@ __all__ = [
     "derivatives",
     "outputs",
     "strut_rate",
+    "valid_state",
     "equilibrium",
     "linearize",
     "linear_modes",
@@ -197,6 +198,11 @@ def outputs(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParams) -
         "bump_stop_force_n": bump_stop,
         "bump_stop_penetration_m": over,
     }
+
+
+def valid_state(state, params: QuarterCarParams):
+    """True everywhere: the linear model has no geometric limit (shape (...))."""
+    return np.ones(np.shape(state)[:-1], dtype=bool)
 
 
 def equilibrium(params: QuarterCarParams | None = None) -> np.ndarray:

@@ -7,6 +7,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 from macpherson_gym.models import mcpherson, quarter_car
+from macpherson_gym.models.mcpherson_kinematics import linkage_pose
 from macpherson_gym.models.mcpherson_linear import second_order_matrices
 
 HUREL = mcpherson.preset("hurel2013")
@@ -61,19 +62,25 @@ def test_bump_response_matches_the_constrained_absolute_formulation():
     times = np.linspace(0.0, t_end, 161)
     main = solve_ivp(
         lambda t, y: mcpherson.derivatives(y, 0.0, *road(t), HUREL),
-        (0.0, t_end), np.zeros(4), t_eval=times, **TIGHT,
+        (0.0, t_end),
+        np.zeros(4),
+        t_eval=times,
+        **TIGHT,
     )
     ref = Reference(HUREL)
     x0 = np.array([0.0, HUREL.c_y, HUREL.c_z, 0.0])
     dae = solve_ivp(
-        lambda t, y: ref.rhs(t, y, road), (0.0, t_end), np.concatenate([x0, np.zeros(4)]),
-        t_eval=times, **TIGHT,
+        lambda t, y: ref.rhs(t, y, road),
+        (0.0, t_end),
+        np.concatenate([x0, np.zeros(4)]),
+        t_eval=times,
+        **TIGHT,
     )
     assert main.success and dae.success
     out = mcpherson.outputs(main.y.T, 0.0, 0.0, 0.0, HUREL)
     assert np.max(np.abs(out["body_disp_m"])) > 0.01  # a real response
-    np.testing.assert_allclose(out["body_disp_m"], dae.y[0], atol=1e-6)
-    np.testing.assert_allclose(out["wheel_disp_m"], dae.y[2] - HUREL.c_z, atol=1e-6)
+    np.testing.assert_allclose(out["body_disp_m"], dae.y[0], atol=1e-7)
+    np.testing.assert_allclose(out["wheel_disp_m"], dae.y[2] - HUREL.c_z, atol=1e-7)
     np.testing.assert_allclose(out["camber_deg"], -np.degrees(dae.y[3]), atol=1e-4)
     np.testing.assert_allclose(out["wheel_vel_mps"], dae.y[6], atol=1e-5)
 
@@ -84,8 +91,13 @@ def test_energy_is_conserved_without_damping():
     state0 = np.array([0.02, theta0, 0.1, 0.5])
     times = np.linspace(0.0, 1.0, 41)
     sol = solve_ivp(
-        lambda t, y: mcpherson.derivatives(y, 0.0, 0.0, 0.0, p), (0.0, 1.0), state0,
-        t_eval=times, method="DOP853", rtol=1e-12, atol=1e-13,
+        lambda t, y: mcpherson.derivatives(y, 0.0, 0.0, 0.0, p),
+        (0.0, 1.0),
+        state0,
+        t_eval=times,
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-13,
     )
     out = mcpherson.outputs(sol.y.T, 0.0, 0.0, 0.0, p)
     assert np.all(out["tyre_force_n"] > 0.0) and np.all(out["bump_stop_force_n"] == 0.0)
@@ -126,8 +138,10 @@ def test_actuator_power_is_force_times_strut_rate():
     """Generalised actuator force (from the response, with an independent mass matrix)."""
     ref = Reference(HUREL)
     state, force = np.array([0.01, 0.12, 0.3, -0.7]), 800.0
-    d_acc = (mcpherson.derivatives(state, force, 0.0, 0.0, HUREL)
-             - mcpherson.derivatives(state, 0.0, 0.0, 0.0, HUREL))[2:]
+    d_acc = (
+        mcpherson.derivatives(state, force, 0.0, 0.0, HUREL)
+        - mcpherson.derivatives(state, 0.0, 0.0, 0.0, HUREL)
+    )[2:]
     base = [state[0], state[1]]
     jac = np.column_stack([ref.absolute_state([*base, *v])[1] for v in ([1.0, 0], [0, 1.0])])
     mass = jac.T @ np.diag([HUREL.ms, HUREL.mu, HUREL.mu, HUREL.Iu]) @ jac
@@ -142,11 +156,48 @@ def test_actuator_power_is_force_times_strut_rate():
     assert generalised @ state[2:] == pytest.approx(force * ref_strut_rate, rel=1e-9)
 
 
+def test_vertical_momentum_balance():
+    """Strut, bump stops and joints are internal: only the tyre and gravity move the centre of
+    mass, ``ms a_s + mu a_C = F_tyre - (ms + mu) g``, lifted (F_tyre = 0) or not."""
+    state, force, road, road_rate = _random_inputs(6, seed=3)
+    road[:2] = -0.2  # two wheels in the air
+    acc = mcpherson.derivatives(state, force, road, road_rate, HUREL)
+    out = mcpherson.outputs(state, force, road, road_rate, HUREL)
+    centre = linkage_pose(state[:, 1], HUREL.linkage).centre
+    wheel_acc = acc[:, 2] + centre.dz * acc[:, 3] + centre.ddz * state[:, 3] ** 2
+    weight = (HUREL.ms + HUREL.mu) * G
+    np.testing.assert_allclose(
+        HUREL.ms * acc[:, 2] + HUREL.mu * wheel_acc, out["tyre_force_n"] - weight, atol=1e-9
+    )
+    assert np.all(out["tyre_force_n"][:2] == 0.0) and np.all(out["lateral_tyre_force_n"][:2] == 0.0)
+    assert np.count_nonzero(out["tyre_force_n"]) >= 2  # and some in contact
+
+
+def test_bump_stop_is_a_spring_on_travel():
+    ref = Reference(HUREL)
+    theta = float(mcpherson.kinematics(0.12, HUREL)["arm_angle_rad"])
+    state = np.array([0.0, theta, 0.0, 0.0])
+    soft = HUREL.replace(bump_stop_stiffness=1e-9)
+    d_acc = (mcpherson.derivatives(state, 0.0, 0.0, 0.0, HUREL)
+             - mcpherson.derivatives(state, 0.0, 0.0, 0.0, soft))[2:]  # fmt: skip
+    jac = np.column_stack([ref.absolute_state([0.0, theta, *v])[1] for v in ([1.0, 0], [0, 1.0])])
+    generalised = jac.T @ np.diag([HUREL.ms, HUREL.mu, HUREL.mu, HUREL.Iu]) @ jac @ d_acc
+    out = mcpherson.outputs(state, 0.0, 0.0, 0.0, HUREL)
+    assert out["bump_stop_penetration_m"] == pytest.approx(0.02, abs=1e-12)
+    assert out["bump_stop_force_n"] == pytest.approx(0.02 * 500_000.0, rel=1e-9)
+    # virtual work -F_b d(travel): travel rate per unit (v_s, omega) from the absolute velocities
+    travel_rate = jac[2] - jac[0]
+    np.testing.assert_allclose(
+        generalised, -out["bump_stop_force_n"] * travel_rate, rtol=1e-9, atol=1e-9
+    )
+
+
 def _random_inputs(n, seed=0):
     rng = np.random.default_rng(seed)
     state = rng.normal(scale=[0.02, 0.1, 0.3, 2.0], size=(n, 4))
     state[0, 1] = 0.5  # one state deep in a bump stop
-    return state, rng.normal(scale=500.0, size=n), rng.normal(scale=0.02, size=n), rng.normal(size=n)
+    force, road = rng.normal(scale=500.0, size=n), rng.normal(scale=0.02, size=n)
+    return state, force, road, rng.normal(size=n)
 
 
 def test_batch_equals_single_calls():

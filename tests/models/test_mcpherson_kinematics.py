@@ -37,7 +37,7 @@ def test_closed_form_matches_loop_closure(travels):
     kin = mcpherson.kinematics(travels, HUREL)
     expected = _loop_closure_sweep(HUREL, travels)
     keys = ("camber_deg", "track_change_m", "wheel_center_lateral_m", "strut_length_change_m")
-    for key, want in zip(keys, expected):
+    for key, want in zip(keys, expected, strict=True):
         np.testing.assert_allclose(kin[key], want, rtol=0, atol=1e-9, err_msg=key)
 
 
@@ -61,7 +61,8 @@ def test_sae_sign_from_the_wheel_top():
     """Independent of phi: camber > 0 iff the top of the wheel leans outboard of its bottom."""
     ref = Reference(HUREL)
     travels = [-0.08, -0.01, 0.01, 0.08]
-    for travel, camber in zip(travels, mcpherson.kinematics(travels, HUREL)["camber_deg"]):
+    cambers = mcpherson.kinematics(travels, HUREL)["camber_deg"]
+    for travel, camber in zip(travels, cambers, strict=True):
         x = ref.loop_closure(travel)
         wheel_up = np.array([x[1], x[2]]) - ref.points(x)["T"]  # from contact point to centre
         assert np.sign(wheel_up[0]) == np.sign(camber) != 0.0
@@ -83,13 +84,13 @@ def test_pose_derivatives_match_finite_differences():
     pose, up, down = (linkage_pose(theta + dt, lk) for dt in (0.0, h, -h))
 
     def flat(ps):
-        c, t = ps.centre, ps.contact
-        return np.array([ps.phi, ps.strut, c.y, c.z, t.y, t.z])
+        return np.array([ps.phi, ps.strut, *points(ps, ("y", "z"))])
 
-    first = np.array([pose.dphi, pose.dstrut, *(getattr(pt, a) for pt in pose[6:] for a in ("dy", "dz"))])
-    second = np.array(
-        [pose.ddphi, pose.ddstrut, *(getattr(pt, a) for pt in pose[6:] for a in ("ddy", "ddz"))]
-    )
+    def points(ps, names):
+        return [getattr(pt, a) for pt in (ps.centre, ps.contact) for a in names]
+
+    first = np.array([pose.dphi, pose.dstrut, *points(pose, ("dy", "dz"))])
+    second = np.array([pose.ddphi, pose.ddstrut, *points(pose, ("ddy", "ddz"))])
     np.testing.assert_allclose((flat(up) - flat(down)) / (2 * h), first, atol=1e-9)
     np.testing.assert_allclose((flat(up) - 2 * flat(pose) + flat(down)) / h**2, second, atol=1e-5)
 
@@ -111,4 +112,5 @@ def test_kinematics_shapes_and_default_preset():
     kin = mcpherson.kinematics(grid)
     assert all(v.shape == (2, 3) for v in kin.values())
     # the ride preset differs from hurel2013 only in tyre damping: same kinematics
-    np.testing.assert_array_equal(kin["camber_deg"], mcpherson.kinematics(grid, HUREL)["camber_deg"])
+    hurel = mcpherson.kinematics(grid, HUREL)
+    np.testing.assert_array_equal(kin["camber_deg"], hurel["camber_deg"])

@@ -1,4 +1,4 @@
-"""The analytic linearisation of the McPherson car against finite differences of the nonlinear one."""
+"""The McPherson car's analytic linearisation against finite differences of the nonlinear model."""
 
 import numpy as np
 import pytest

@@ -1,0 +1,46 @@
+"""The one interface every controller shares (SB3's ``predict``), so one loop scores them all."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Agent"]
+
+
+class Agent:
+    """Base class: a deterministic map from observation to action, batch-first.
+
+    Subclasses implement :meth:`act` on a batch of observations shaped ``(n, obs_dim)`` and
+    return actions shaped ``(n, 1)`` (clipped to [-1, 1] here).
+    """
+
+    name = "agent"
+
+    def __init__(self, obs_dim: int) -> None:
+        self.obs_dim = int(obs_dim)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """Action for one observation ``(obs_dim,)`` or a batch ``(n, obs_dim)``, as SB3 does."""
+        obs = np.asarray(observation, dtype=float)
+        single = obs.ndim == 1
+        batch = obs[None, :] if single else obs
+        if batch.ndim != 2 or batch.shape[1] != self.obs_dim:
+            raise ValueError(
+                f"{self.name}: observation must have shape ({self.obs_dim},) or "
+                f"(n, {self.obs_dim}), got {obs.shape}"
+            )
+        if not np.all(np.isfinite(batch)):
+            raise ValueError(f"{self.name}: observation must be finite")
+        action = np.clip(self.act(batch), -1.0, 1.0).astype(np.float32)
+        return (action[0] if single else action), None

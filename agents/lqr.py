@@ -1,0 +1,84 @@
+"""LQR on the env's published linear model (python-control), with and without road preview."""
+
+from __future__ import annotations
+
+import control
+import gymnasium as gym
+import numpy as np
+
+from .base import Agent
+from .h2 import step_cost_matrices
+
+__all__ = ["LQRAgent", "lqr_gain", "preview_lqr_gains"]
+
+
+def _state_env(env: gym.Env):
+    u = env.unwrapped
+    if u.observation_mode != "state":
+        raise ValueError("lqr needs observation='state' (full state); got 'sensors'")
+    return u
+
+
+def lqr_gain(lm) -> np.ndarray:
+    """Discrete LQR gain ``K`` (``u = -K x``) for the exact stage cost of the reward."""
+    q, r, n = step_cost_matrices(lm)
+    k, _, _ = control.dlqr(lm.ad, lm.bd, q, r, n)
+    return np.asarray(k)
+
+
+def preview_lqr_gains(lm, preview: int) -> tuple[np.ndarray, np.ndarray]:
+    """LQR gains on the state and on ``preview`` known future road velocities.
+
+    The road velocity over each coming period (``w[k], ..., w[k+K-1]``, the height differences of
+    the preview divided by ``dt``) is a shift register appended to the state; the new entry is
+    unknown white noise, so certainty equivalence makes the optimal law linear in the register.
+    """
+    n, p = lm.ad.shape[0], preview
+    shift = np.eye(p, k=1)
+    a = np.block([[lm.ad, lm.ed @ np.eye(1, p)], [np.zeros((p, n)), shift]])
+    b = np.vstack([lm.bd, np.zeros((p, 1))])
+    # the stage cost sees x[k+1] = Ad x + Bd u + Ed w[k]: expand it over the augmented state
+    _, r, _ = step_cost_matrices(lm)
+    q1, _, n1 = lm.cost_matrices()
+    c_next = np.hstack([lm.ad, lm.ed @ np.eye(1, p)])  # x[k+1] from (x, w) with u = 0
+    q_aug = c_next.T @ q1 @ c_next
+    n_aug = c_next.T @ (q1 @ lm.bd + n1)
+    k, _, _ = control.dlqr(a, b, 0.5 * (q_aug + q_aug.T), r, n_aug)
+    return np.asarray(k[:, :n]), np.asarray(k[:, n:])
+
+
+class LQRAgent(Agent):
+    """``u = -K x`` with ``x`` recovered from the observation (least squares on ``c_obs``).
+
+    With ``preview=True`` (the env must have ``preview=K``), the preview heights give the coming
+    road velocities and the preview gains act on them too.
+    """
+
+    name = "lqr"
+
+    def __init__(self, env: gym.Env, preview: bool = False) -> None:
+        u = _state_env(env)
+        super().__init__(u.observation_space.shape[0])
+        lm = u.linear_model()
+        self.n_obs_state = lm.c_obs.shape[0]
+        self.obs_to_state = np.linalg.pinv(lm.c_obs)
+        if preview:
+            if u.preview < 1:
+                raise ValueError("lqr_preview needs an env made with preview=K (K >= 1)")
+            from macpherson_gym.envs.observation import PREVIEW_SCALE_M
+
+            self.name = "lqr_preview"
+            self.k_state, self.k_preview = preview_lqr_gains(lm, u.preview)
+            self.preview_to_velocity = PREVIEW_SCALE_M / lm.dt * (
+                np.eye(u.preview) - np.eye(u.preview, k=-1)
+            )
+        else:
+            self.k_state, self.k_preview = lqr_gain(lm), None
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        x = obs[:, : self.n_obs_state] @ self.obs_to_state.T
+        action = -x @ self.k_state.T
+        if self.k_preview is not None:
+            w = obs[:, -self.k_preview.shape[1] :] @ self.preview_to_velocity.T
+            action = action - w @ self.k_preview.T
+        return action

@@ -1,0 +1,110 @@
+"""``macpherson_gym/McPherson-v0``: the planar nonlinear McPherson quarter car."""
+
+from __future__ import annotations
+
+from ..models import mcpherson
+from ..rewards import RewardWeights
+from .suspension_env import SuspensionEnv
+
+__all__ = ["McPhersonEnv", "MCPHERSON_WEIGHTS"]
+
+#: Default reward weights (v0), the output of
+#: ``python -m benchmarks.calibrate_rewards --env macpherson_gym/McPherson-v0``.
+MCPHERSON_WEIGHTS = RewardWeights(
+    comfort=1.0, handling=40.0, camber=0.1, travel=14.0, effort=0.9, bump_stop=0.9
+)
+
+
+class McPhersonEnv(SuspensionEnv):
+    """Active McPherson strut on a planar nonlinear quarter car, on random roads and events.
+
+    ## Description
+    Front view of one corner (Y outboard, Z up). The chassis (``ms`` 453 kg) heaves; a massless
+    control arm turns about Q on the chassis; the strut tube pivots at the top mount M and its
+    rod is rigid with the wheel assembly (``mu`` 71 kg, ``Iu`` 0.021 kg m^2), the strut axis
+    passing through the ball joint P. The wheel assembly therefore slides and rotates: camber
+    and track change with travel, exactly (closed-form position analysis, no small angles).
+    Spring ``ks`` 17.7 kN/m, damper ``cs`` 1.95 kN s/m and the actuator act along the strut; the
+    tyre is a unilateral vertical spring-damper (``kt`` 184 kN/m, ``ct`` 300 N s/m in the
+    default preset ``"ride"``; 2 500 N s/m in ``"hurel2013"``) and a lateral spring-damper
+    (``kl`` 50 kN/m, ``cl`` 2.5 kN s/m) at the contact point. Bump stops act past ±0.1 m of
+    wheel travel. Gravity and the spring preload are modelled; the design pose is the static
+    equilibrium. Physics: :mod:`macpherson_gym.models.mcpherson` (Lagrange's equations in the
+    chassis heave and the control-arm angle), integrated by RK4 (:mod:`macpherson_gym.sim`).
+    Sign conventions: z up; travel = vertical wheel-centre displacement relative to the
+    chassis, positive in jounce; actuator force positive in extension; camber SAE (top of the
+    wheel outboard positive); lateral changes outboard positive.
+
+    ## Action Space
+    ``Box(-1, 1, (1,), float32)``: the strut force command as a fraction of ``force_limit_n``
+    (default 3000 N). Out-of-range actions are clipped to [-1, 1]; NaN or inf raises
+    ``ValueError``.
+
+    ## Observation Space
+    ``Box(-inf, inf, (n,), float32)``. With ``observation="state"`` (default):
+
+    | Num | Observation                                  | Unit  | Scale (divided by)      |
+    |-----|----------------------------------------------|-------|-------------------------|
+    | 0   | suspension travel (jounce +)                 | m     | travel limit (0.1 m)    |
+    | 1   | chassis vertical velocity                    | m/s   | 1 m/s                   |
+    | 2   | wheel-centre vertical velocity               | m/s   | 1 m/s                   |
+    | 3   | dynamic tyre deflection (compression +)      | m     | static tyre deflection  |
+    | 4   | actuator force (extension +)                 | N     | force limit             |
+    | 5   | camber change (SAE)                          | deg   | 1 deg                   |
+
+    With ``observation="sensors"``: chassis acceleration [m/s^2] / 1, suspension travel /
+    travel limit, travel rate [m/s] / 1, each plus Gaussian noise of std ``sensor_noise`` (in
+    scaled units). Then, with a delay of ``d`` steps, the ``d`` buffered actions (oldest
+    first); then, with ``preview=K``, the road heights 1..K control steps of travel ahead of
+    the tyre (spacing ``speed * dt``) relative to the height under it, divided by 0.05 m.
+
+    ## Rewards
+    Reward = -(sum of weighted terms), each in ``info["reward_terms"]`` (as negative
+    contributions that sum to the reward):
+
+    | Term        | Quantity squared                                    | Default weight |
+    |-------------|-----------------------------------------------------|----------------|
+    | comfort     | chassis acceleration / (1 m/s^2)                    | 1.0            |
+    | handling    | dynamic tyre load / static tyre load                | 40.0           |
+    | camber      | camber change / 1 deg                               | 0.1            |
+    | travel      | suspension travel / travel limit                    | 14.0           |
+    | effort      | action (force command / force limit)                | 0.9            |
+    | bump_stop   | bump-stop penetration / 0.01 m                      | 0.9            |
+    | failure     | 1 on a diverging step (paid once)                   | 100            |
+
+    Default weights (:data:`MCPHERSON_WEIGHTS`) follow the calibration rule of
+    :mod:`benchmarks.calibrate_rewards` on the default road distribution with the passive car.
+
+    The cost of an episode is the mean over its steps of ``-reward``.
+
+    ## Starting State
+    The static equilibrium (design pose) on the road's starting height, at rest, with zero
+    actuator force. Episode randomness is the road and the speed, from the env's ``np_random``.
+
+    ## Episode End
+    - Truncation: after ``duration_s`` (default 10 s = 1000 steps), or at the end of a finite
+      road (``Profile``).
+    - Termination: only on a failure (non-finite state, the linkage leaving its valid range, or
+      travel beyond 3 travel limits), which sets ``info["failure"]`` to the reason and returns
+      the last finite observation.
+
+    ## Info
+    As ``QuarterCar-v0`` (``body_disp_m``, ``body_acc_mps2``, ``wheel_disp_m`` — the wheel
+    centre —, ``suspension_travel_m``, ``tyre_force_n``, ``dynamic_tyre_load_n``,
+    ``actuator_force_n``, ``road_height_m``, ``reward_terms``) plus ``camber_deg`` and
+    ``track_change_m`` (lateral displacement of the contact point).
+
+    ## Arguments
+    As ``QuarterCar-v0``, with ``params`` a
+    :class:`~macpherson_gym.models.mcpherson.McPhersonParams` and presets ``"ride"`` (default)
+    and ``"hurel2013"``.
+
+    ## Version History
+    - v0: initial release.
+    """
+
+    model = mcpherson
+    default_preset = "ride"
+    default_weights = MCPHERSON_WEIGHTS
+    has_camber = True
+    info_extra = ("camber_deg", "track_change_m")

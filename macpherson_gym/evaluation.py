@@ -1,18 +1,77 @@
-"""Running and scoring policies exactly as the benchmarks do.
+"""Running and scoring policies exactly as the benchmarks do: the versioned evaluation suite.
 
 A *policy* is ``None`` (passive: zero force), a callable ``obs -> action``, or an object with an
-SB3-style ``predict(obs, state=None, episode_start=None, deterministic=True)``.
+SB3-style ``predict(obs, state=None, episode_start=None, deterministic=True)``. A controller
+that must be built for each env (LQR gains depend on the env's speed-independent linear model,
+a preview length, ...) is given as ``policy_factory(env) -> policy``.
+
+The suite (:data:`SUITE`, version :data:`SUITE_VERSION`) is separate from the training
+distribution and seeded: ISO 8608 classes A-D at 10, 20 and 30 m/s (10 s, several road seeds
+each, seeds from :data:`EVAL_SEED_BASE`, far from the small seeds training uses), the default
+events of the McPherson paper's validation (bumps and a pothole) and a step.
+
+Examples
+--------
+>>> from macpherson_gym.evaluation import evaluate, SUITE
+>>> records = evaluate(None, "macpherson_gym/QuarterCar-v0", scenarios=SUITE[:1], n_seeds=1)
+>>> sorted(records[0])[:3]
+['acc_peak', 'acc_rms', 'acc_wk_rms']
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["rollout", "policy_action"]
+from . import metrics
+from .roads import ISO8608, Bump, Pothole, Road, Step
+
+__all__ = [
+    "Scenario",
+    "SUITE",
+    "SUITE_VERSION",
+    "EVAL_SEED_BASE",
+    "rollout",
+    "policy_action",
+    "episode_metrics",
+    "evaluate",
+]
+
+SUITE_VERSION = "suite-v0"
+EVAL_SEED_BASE = 1_000_000
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One evaluation case: a road at a speed for a duration; random roads get several seeds."""
+
+    name: str
+    road: Road
+    speed_mps: float  # [m/s]
+    duration_s: float  # [s]
+    random: bool  # True: evaluated over road seeds; False: one deterministic run
+
+    @property
+    def final_height_m(self) -> float | None:
+        """Height the road ends at (for a step's settling time), else None."""
+        return self.road.height if isinstance(self.road, Step) else None
+
+
+SUITE: tuple[Scenario, ...] = tuple(
+    Scenario(f"ISO-{c}@{v:g}", ISO8608(c), float(v), 10.0, True)
+    for c in "ABCD"
+    for v in (10, 20, 30)
+) + (
+    Scenario("bump-5cm@5", Bump(0.05, 1.0, start_m=1.0), 5.0, 5.0, False),
+    Scenario("bump-5cm@10", Bump(0.05, 1.0, start_m=1.0), 10.0, 5.0, False),
+    Scenario("bump-10cm@5", Bump(0.10, 2.0, start_m=1.0), 5.0, 5.0, False),
+    Scenario("pothole-5cm@10", Pothole(0.05, 1.0, start_m=1.0), 10.0, 5.0, False),
+    Scenario("step-5cm@10", Step(0.05, start_m=1.0), 10.0, 5.0, False),
+)
 
 
 def policy_action(policy: Any, obs: np.ndarray, state: Any = None, episode_start: bool = False):
@@ -38,10 +97,12 @@ def rollout(
     -------
     dict
         The env's scalar info keys (shape ``(n_steps,)``, values after each step), plus
-        ``reward``, ``action`` (clipped to [-1, 1]), ``time_s`` (end of each step), the reward
-        terms as ``term_<name>`` and ``failure`` (the reason, or ``""``) and ``dt``.
+        ``reward``, ``action`` (clipped to [-1, 1]), ``strut_rate_mps``, ``time_s`` (end of each
+        step), the reward terms as ``term_<name>``, ``failure`` (the reason, or ``""``) and
+        ``dt``.
     """
     obs, info = env.reset(seed=seed, options=options)
+    core = env.unwrapped
     rows: dict[str, list] = {}
     state, start, done = None, True, False
     failure = ""
@@ -58,11 +119,94 @@ def rollout(
         row.update({f"term_{k}": v for k, v in info["reward_terms"].items()})
         row["reward"] = reward
         row["action"] = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1, 1))
+        x = core.get_state()["x"]
+        row["strut_rate_mps"] = float(core.model.strut_rate(x[:-1], core.params))
         for k, v in row.items():
             rows.setdefault(k, []).append(v)
     out = {k: np.asarray(v) for k, v in rows.items()}
-    dt = env.unwrapped.integrator.dt
+    dt = core.integrator.dt
     out["time_s"] = dt * np.arange(1, len(out.get("reward", [])) + 1)
     out["dt"] = np.asarray(dt)
     out["failure"] = np.asarray(failure)
     return out
+
+
+def episode_metrics(env: gym.Env, out: dict[str, np.ndarray], scenario: Scenario | None = None):
+    """Metrics of one rollout: :func:`metrics.summarize` plus cost and event responses."""
+    p = env.unwrapped.params
+    dt = float(out["dt"])
+    result = metrics.summarize(
+        body_acc_mps2=out["body_acc_mps2"],
+        dynamic_tyre_load_n=out["dynamic_tyre_load_n"],
+        suspension_travel_m=out["suspension_travel_m"],
+        actuator_force_n=out["actuator_force_n"],
+        strut_rate_mps=out["strut_rate_mps"],
+        camber_deg=out.get("camber_deg"),
+        dt=dt,
+        static_tyre_load_n=float(np.mean(p.static_tyre_load_n)),
+        travel_limit_m=float(np.mean(p.travel_limit_m)),
+    )
+    result["cost"] = float(-np.mean(out["reward"]))
+    result["failed"] = float(bool(str(out["failure"])))
+    if scenario is not None and not scenario.random:
+        t0 = getattr(scenario.road, "start_m", 0.0) / scenario.speed_mps
+        disp = out["body_disp_m"]
+        result["disp_peak_m"] = metrics.peak(disp).value
+        result["disp_settling_s"] = metrics.settling_time(
+            disp, dt, t0=t0, final=scenario.final_height_m
+        )
+        result["acc_settling_s"] = metrics.settling_time(out["body_acc_mps2"], dt, t0=t0)
+    return result
+
+
+def evaluate(
+    policy: Any = None,
+    env_id: str = "macpherson_gym/McPherson-v0",
+    *,
+    policy_factory: Callable[[gym.Env], Any] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    scenarios: Sequence[Scenario] = SUITE,
+    n_seeds: int = 5,
+    on_episode: Callable[[str, int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Score a policy on the suite: one record of metrics per scenario and road seed.
+
+    Parameters
+    ----------
+    policy, policy_factory
+        The policy, or a function building one for each scenario's env (not both).
+    env_id : str
+        A registered env id.
+    env_kwargs : dict, optional
+        Further env options (e.g. ``params``, ``preview``, ``actuator``); road, speed and
+        duration come from the scenario.
+    scenarios : sequence of Scenario
+    n_seeds : int
+        Road seeds per random scenario (seeds ``EVAL_SEED_BASE + 1000 i + j``).
+    on_episode : callable, optional
+        Called with ``(scenario name, seed)`` after each episode (progress bars).
+
+    Returns
+    -------
+    list of dict
+        Each with ``scenario``, ``seed`` and the keys of :func:`episode_metrics`.
+    """
+    if policy is not None and policy_factory is not None:
+        raise ValueError("give policy or policy_factory, not both")
+    if n_seeds < 1:
+        raise ValueError(f"n_seeds must be >= 1, got {n_seeds}")
+    records = []
+    for i, sc in enumerate(scenarios):
+        kwargs = dict(env_kwargs or {}, road=sc.road, speed=sc.speed_mps, duration_s=sc.duration_s)
+        env = gym.make(env_id, **kwargs)
+        agent = policy_factory(env) if policy_factory is not None else policy
+        for j in _seeds(sc, i, n_seeds):
+            out = rollout(env, agent, seed=j)
+            records.append({"scenario": sc.name, "seed": j, **episode_metrics(env, out, sc)})
+            if on_episode is not None:
+                on_episode(sc.name, j)
+    return records
+
+
+def _seeds(sc: Scenario, index: int, n_seeds: int) -> Iterable[int]:
+    return [EVAL_SEED_BASE + 1000 * index + j for j in range(n_seeds if sc.random else 1)]

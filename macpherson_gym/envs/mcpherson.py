@@ -11,7 +11,7 @@ __all__ = ["McPhersonEnv", "MCPHERSON_WEIGHTS"]
 #: Default reward weights (v0), the output of
 #: ``python -m benchmarks.calibrate_rewards --env macpherson_gym/McPherson-v0``.
 MCPHERSON_WEIGHTS = RewardWeights(
-    comfort=1.0, handling=40.0, camber=0.1, travel=14.0, effort=0.9, bump_stop=0.9
+    comfort=1.0, handling=34.8, camber=0.607, travel=7.95, effort=0.577, bump_stop=0.577
 )
 
 
@@ -65,15 +65,21 @@ class McPhersonEnv(SuspensionEnv):
     | Term        | Quantity squared                                    | Default weight |
     |-------------|-----------------------------------------------------|----------------|
     | comfort     | chassis acceleration / (1 m/s^2)                    | 1.0            |
-    | handling    | dynamic tyre load / static tyre load                | 40.0           |
-    | camber      | camber change / 1 deg                               | 0.1            |
-    | travel      | suspension travel / travel limit                    | 14.0           |
-    | effort      | action (force command / force limit)                | 0.9            |
-    | bump_stop   | bump-stop penetration / 0.01 m                      | 0.9            |
+    | handling    | dynamic tyre load / static tyre load                | 34.8           |
+    | camber      | camber change / 1 deg                               | 0.607          |
+    | travel      | suspension travel / travel limit                    | 7.95           |
+    | effort      | action (force command / force limit)                | 0.577          |
+    | bump_stop   | bump-stop penetration / 0.01 m                      | 0.577          |
     | failure     | 1 on a diverging step (paid once)                   | 100            |
 
     Default weights (:data:`MCPHERSON_WEIGHTS`) follow the calibration rule of
-    :mod:`benchmarks.calibrate_rewards` on the default road distribution with the passive car.
+    :mod:`benchmarks.calibrate_rewards` on the default road distribution with the passive car:
+    mean handling term = mean comfort term, camber and travel terms a tenth of it, a command of
+    RMS 0.1 costs 1 % of it, a 1 cm bump-stop penetration as much as it. Output of
+    ``python -m benchmarks.calibrate_rewards --env macpherson_gym/McPherson-v0`` (100 episodes,
+    seeds 0-99): mean raw comfort 0.577 (chassis acceleration RMS 0.76 m/s^2), handling 0.0166
+    (tyre-load ratio RMS 0.13), camber 0.0952 (RMS 0.31 deg), travel 0.00726 (RMS 8.5 mm), no
+    bump-stop contact.
 
     The cost of an episode is the mean over its steps of ``-reward``.
 

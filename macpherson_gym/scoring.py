@@ -1,0 +1,94 @@
+"""Aggregating evaluation records: ratios to passive, normalised scores, 95 % intervals.
+
+Records come from :func:`macpherson_gym.evaluation.evaluate`. Controllers are compared on the
+same road seeds, so ratios and scores are formed seed by seed (paired) before averaging. Every
+mean carries a 95 % confidence interval over road seeds (Student t; deterministic events have
+one run and no interval). A suite's cost is the mean over scenarios of the ratio to passive,
+never a sum (a rough road would outweigh a smooth one by orders of magnitude).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+__all__ = ["mean_ci", "by_scenario", "ratio_to", "normalised_score", "suite_summary"]
+
+Records = Sequence[Mapping[str, Any]]
+
+
+def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float]:
+    """Mean and half-width of its confidence interval (Student t; 0 for a single value)."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        raise ValueError("values must not be empty")
+    if v.size == 1:
+        return float(v[0]), 0.0
+    half = stats.t.ppf(0.5 + level / 2, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size)
+    return float(v.mean()), float(half)
+
+
+def by_scenario(records: Records, key: str) -> dict[str, dict[int, float]]:
+    """``{scenario: {seed: value}}`` of one metric."""
+    out: dict[str, dict[int, float]] = {}
+    for r in records:
+        out.setdefault(r["scenario"], {})[int(r["seed"])] = float(r[key])
+    return out
+
+
+def ratio_to(records: Records, baseline: Records, key: str) -> dict[str, list[float]]:
+    """Per scenario, the seed-by-seed ratios of a metric to the baseline's."""
+    own, base = by_scenario(records, key), by_scenario(baseline, key)
+    out = {}
+    for sc, seeds in own.items():
+        out[sc] = [v / base[sc][s] if base[sc][s] != 0 else np.nan for s, v in seeds.items()]
+    return out
+
+
+def normalised_score(
+    records: Records, passive: Records, reference: Records, key: str = "cost"
+) -> dict[str, list[float]]:
+    """Per scenario, ``(passive - own) / (passive - reference)`` seed by seed: 0 passive, 1 ref."""
+    own, p, ref = (by_scenario(r, key) for r in (records, passive, reference))
+    out = {}
+    for sc, seeds in own.items():
+        out[sc] = [(p[sc][s] - v) / (p[sc][s] - ref[sc][s]) for s, v in seeds.items()]
+    return out
+
+
+def suite_summary(
+    results: Mapping[str, Records],
+    keys: Sequence[str],
+    baseline: str = "passive",
+    reference: str = "lqr",
+) -> list[dict[str, Any]]:
+    """One row per controller and scenario, plus a ``suite`` row per controller.
+
+    Each row holds, for every metric in ``keys``, the mean, its CI half-width (``_ci``) and
+    the mean ratio to ``baseline`` (``_ratio`` and ``_ratio_ci``), and the normalised cost
+    score (``score``, ``score_ci``; 0 = baseline, 1 = ``reference``). The suite row averages
+    the per-scenario mean ratios and scores over scenarios.
+    """
+    base, ref = results[baseline], results.get(reference)
+    rows = []
+    for name, recs in results.items():
+        scen_rows = []
+        for sc, seeds in by_scenario(recs, keys[0]).items():
+            row: dict[str, Any] = {"controller": name, "scenario": sc, "n_seeds": len(seeds)}
+            for key in keys:
+                row[key], row[f"{key}_ci"] = mean_ci(list(by_scenario(recs, key)[sc].values()))
+                ratios = ratio_to(recs, base, key)[sc]
+                row[f"{key}_ratio"], row[f"{key}_ratio_ci"] = mean_ci(ratios)
+            if ref is not None:
+                row["score"], row["score_ci"] = mean_ci(normalised_score(recs, base, ref)[sc])
+            scen_rows.append(row)
+        suite: dict[str, Any] = {"controller": name, "scenario": "suite", "n_seeds": 0}
+        for key in keys:
+            suite[f"{key}_ratio"] = float(np.mean([r[f"{key}_ratio"] for r in scen_rows]))
+        if ref is not None:
+            suite["score"] = float(np.mean([r["score"] for r in scen_rows]))
+        rows.extend(scen_rows + [suite])
+    return rows

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 import control
 import gymnasium as gym
 import numpy as np
+
+from macpherson_gym.rewards import make_weights
 
 from .base import Agent
 from .h2 import step_cost_matrices
@@ -51,15 +56,18 @@ class LQRAgent(Agent):
     """``u = -K x`` with ``x`` recovered from the observation (least squares on ``c_obs``).
 
     With ``preview=True`` (the env must have ``preview=K``), the preview heights give the coming
-    road velocities and the preview gains act on them too.
+    road velocities and the preview gains act on them too. ``weights`` (a ``RewardWeights`` or
+    a dict of overrides) designs for another cost than the env's reward.
     """
 
     name = "lqr"
 
-    def __init__(self, env: gym.Env, preview: bool = False) -> None:
+    def __init__(self, env: gym.Env, preview: bool = False, weights: Any = None) -> None:
         u = _state_env(env)
         super().__init__(u.observation_space.shape[0])
         lm = u.linear_model()
+        if weights is not None:  # design for other weights than the env's reward (frontiers)
+            lm = dataclasses.replace(lm, weights=make_weights(weights, lm.weights))
         self.n_obs_state = lm.c_obs.shape[0]
         self.obs_to_state = np.linalg.pinv(lm.c_obs)
         if preview:

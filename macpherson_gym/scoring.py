@@ -70,7 +70,9 @@ def suite_summary(
     Each row holds, for every metric in ``keys``, the mean, its CI half-width (``_ci``) and
     the mean ratio to ``baseline`` (``_ratio`` and ``_ratio_ci``), and the normalised cost
     score (``score``, ``score_ci``; 0 = baseline, 1 = ``reference``). The suite row averages
-    the per-scenario mean ratios and scores over scenarios.
+    the per-scenario mean ratios over scenarios; its score is formed from the suite cost ratios,
+    ``(1 - ratio) / (1 - ratio of the reference)`` (an average of per-scenario scores would be
+    ruled by scenarios where the reference barely beats the baseline).
     """
     base, ref = results[baseline], results.get(reference)
     rows = []
@@ -88,7 +90,11 @@ def suite_summary(
         suite: dict[str, Any] = {"controller": name, "scenario": "suite", "n_seeds": 0}
         for key in keys:
             suite[f"{key}_ratio"] = float(np.mean([r[f"{key}_ratio"] for r in scen_rows]))
-        if ref is not None:
-            suite["score"] = float(np.mean([r["score"] for r in scen_rows]))
         rows.extend(scen_rows + [suite])
+    if ref is not None:
+        ref_ratio = next(r["cost_ratio"] for r in rows
+                         if r["controller"] == reference and r["scenario"] == "suite")  # fmt: skip
+        for r in rows:
+            if r["scenario"] == "suite" and "cost_ratio" in r:
+                r["score"] = (1.0 - r["cost_ratio"]) / (1.0 - ref_ratio)
     return rows

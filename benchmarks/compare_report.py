@@ -1,0 +1,105 @@
+"""Tables and figures of the controller comparison (``results/compare/``)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import pathlib
+from typing import Any
+
+import numpy as np
+
+from macpherson_gym.evaluation import SUITE_VERSION
+from macpherson_gym.scoring import suite_summary
+
+KEYS = ("cost", "acc_wk_rms", "acc_rms", "vdv", "tyre_load_ratio_rms", "travel_rms_m",
+        "travel_peak_m", "camber_rms_deg", "force_rms_n", "power_mean_abs_w")  # fmt: skip
+ISO_KEYS = ("acc_wk_rms", "acc_rms", "tyre_load_ratio_rms", "travel_rms_m", "camber_rms_deg")
+
+
+def iso_mean(rows: list[dict], controller: str, key: str) -> float:
+    """Mean over the ISO scenarios of a controller's per-scenario mean ratio to passive."""
+    vals = [r[f"{key}_ratio"] for r in rows if r["controller"] == controller
+            and r["scenario"].startswith("ISO") and f"{key}_ratio" in r]  # fmt: skip
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def _keys(records: list[dict]) -> tuple[str, ...]:
+    return tuple(k for k in KEYS if k in records[0])
+
+
+def summary_table(env_id: str, results: dict[str, list], rows: list[dict]) -> list[str]:
+    """Markdown summary of one env: suite ratios, score, ISO means, the bump response."""
+    lines = [f"### {env_id}", "",
+             "| controller | suite cost / passive | score (0 passive, 1 LQR) | Wk acc / passive "
+             "| acc RMS / passive | tyre load / passive | travel / passive | camber / passive "
+             "| force RMS [N] | bump 5 cm: peak acc [m/s^2] | settling [s] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for name, recs in results.items():
+        suite = next(r for r in rows if r["controller"] == name and r["scenario"] == "suite")
+        iso = [iso_mean(rows, name, k) for k in ISO_KEYS]
+        force = np.mean([r["force_rms_n"] for r in recs if r["scenario"].startswith("ISO")])
+        bump = next((r for r in recs if r["scenario"] == "bump-5cm@10"), None)
+        bump_txt = (f"{bump['acc_peak']:.2f} | {bump['acc_settling_s']:.2f}" if bump
+                    else "- | -")  # fmt: skip
+        lines.append(
+            f"| {name} | {suite['cost_ratio']:.3f} | {suite.get('score', float('nan')):.2f} | "
+            + " | ".join(f"{v:.3f}" if np.isfinite(v) else "-" for v in iso)
+            + f" | {force:.0f} | {bump_txt} |"
+        )
+    return lines
+
+
+def scenario_table(rows: list[dict], scenario: str) -> list[str]:
+    """Markdown table of one scenario with 95 % intervals."""
+    lines = [f"Scenario {scenario} (mean ± 95 % CI over road seeds):", "",
+             "| controller | cost | cost / passive | score | Wk acc [m/s^2] | tyre-load ratio "
+             "| travel RMS [mm] |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        if r["scenario"] != scenario:
+            continue
+        lines.append(
+            f"| {r['controller']} | {r['cost']:.4f} ± {r['cost_ci']:.4f} | "
+            f"{r['cost_ratio']:.3f} ± {r['cost_ratio_ci']:.3f} | "
+            f"{r.get('score', float('nan')):.2f} ± {r.get('score_ci', float('nan')):.2f} | "
+            f"{r['acc_wk_rms']:.3f} ± {r['acc_wk_rms_ci']:.3f} | "
+            f"{r['tyre_load_ratio_rms']:.4f} ± {r['tyre_load_ratio_rms_ci']:.4f} | "
+            f"{1e3 * r['travel_rms_m']:.2f} ± {1e3 * r['travel_rms_m_ci']:.2f} |"
+        )
+    return lines
+
+
+def write_csv(path: pathlib.Path, rows: list[dict[str, Any]]) -> None:
+    keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("env", "controller",
+                                                                         "scenario"), k))
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) -> str:
+    """Write summary.md, scenarios.csv and the figures; return the summary text."""
+    from benchmarks.compare_plots import bump_figure, pareto_figure
+
+    out: pathlib.Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    text = [f"## Controller comparison ({SUITE_VERSION}, {args.seeds} road seeds per ISO "
+            f"scenario{', quick' if args.quick else ''})", ""]  # fmt: skip
+    all_rows = []
+    summaries = {}
+    for env_id, res in results.items():
+        rows = suite_summary(res, _keys(next(iter(res.values()))))
+        summaries[env_id] = rows
+        all_rows += [{"env": env_id, **r} for r in rows]
+        text += summary_table(env_id, res, rows) + [""]
+        iso = "ISO-C@20" if any(r["scenario"] == "ISO-C@20" for r in rows) else rows[0]["scenario"]
+        text += scenario_table(rows, iso) + [""]
+    write_csv(out / "scenarios.csv", all_rows)
+    pareto_figure(summaries, getattr(args, "frontier", {}), out / "pareto.png")
+    if getattr(args, "histories", None):
+        bump_figure(args.histories, out / "bump.png")
+    text.append("Figures: `results/compare/pareto.png`, `results/compare/bump.png`; all "
+                "scenarios with intervals: `results/compare/scenarios.csv`.")
+    (out / "summary.md").write_text("\n".join(text) + "\n")
+    return "\n".join(text)

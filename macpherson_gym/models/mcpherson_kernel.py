@@ -1,0 +1,204 @@
+"""Compiled scalar physics of the planar McPherson quarter car (the one implementation).
+
+:func:`pose` is the closed-form position analysis of :mod:`.mcpherson_kinematics` (derivation
+there) and :func:`evaluate` the Lagrangian dynamics of :mod:`.mcpherson` (derivation there); the
+numpy APIs of both modules and the simulation kernels call these functions.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .kernel_support import (
+    COMMON_PARAMS,
+    G,
+    P_BUMP_STIFFNESS,
+    P_CT,
+    P_KT,
+    P_MS,
+    P_MU,
+    P_STATIC_DEFLECTION,
+    P_TRAVEL_LIMIT,
+    jit,
+    past_limits,
+    relu,
+    semi_active_force,
+    write_row,
+)
+
+__all__ = ["LINKAGE", "PARAMS", "POSE", "pack", "pose", "evaluate"]
+
+#: Fields of ``mcpherson_kinematics.Linkage`` in the order :func:`pose` reads them.
+LINKAGE = ("q_y", "q_z", "m_y", "m_z", "arm_length", "arm_angle0", "axis0_y", "axis0_z",
+           "axis_length0", "c_off_y", "c_off_z", "t_off_y", "t_off_z")  # fmt: skip
+#: Entries of the tuple returned by :func:`pose` (``LinkagePose`` flattened).
+POSE = ("phi", "dphi", "ddphi", "strut", "dstrut", "ddstrut",
+        "c_y", "c_z", "c_dy", "c_dz", "c_ddy", "c_ddz",
+        "t_y", "t_z", "t_dy", "t_dz", "t_ddy", "t_ddz")  # fmt: skip
+#: Packed parameter vector: common header, dynamics, design pose, valid arm-angle range, linkage.
+PARAMS = COMMON_PARAMS + (
+    "Iu", "ks", "cs", "kl", "cl", "strut_preload_n",
+    "design_centre_z", "design_contact_y", "design_contact_z", "design_strut",
+    "arm_angle_low", "arm_angle_high",
+) + LINKAGE  # fmt: skip
+(P_IU, P_KS, P_CS, P_KL, P_CL, P_PRELOAD, P_C0Z, P_T0Y, P_T0Z, P_S0, P_LOW, P_HIGH,
+ ) = range(len(COMMON_PARAMS), len(COMMON_PARAMS) + 12)  # fmt: skip
+P_LINKAGE = len(PARAMS) - len(LINKAGE)
+
+
+def pack(params) -> np.ndarray:
+    """Packed parameter vector of a ``McPhersonParams``, shape (..., len(PARAMS))."""
+    design, lk = params.design_pose, params.linkage
+    low, high = params.arm_angle_range_rad
+    derived = {
+        "design_centre_z": design.centre.z,
+        "design_contact_y": design.contact.y,
+        "design_contact_z": design.contact.z,
+        "design_strut": design.strut,
+        "arm_angle_low": low,
+        "arm_angle_high": high,
+    }
+    values = [
+        np.asarray(
+            derived[n] if n in derived else getattr(lk if n in LINKAGE else params, n), dtype=float
+        )
+        for n in PARAMS
+    ]
+    shape = np.broadcast_shapes(*(v.shape for v in values))
+    return np.stack([np.broadcast_to(v, shape) for v in values], axis=-1)
+
+
+@jit
+def _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, off_y, off_z):
+    """Point ``P + Rot(phi) w`` of the wheel assembly and its theta derivatives."""
+    rw_y = cos_phi * off_y - sin_phi * off_z
+    rw_z = sin_phi * off_y + cos_phi * off_z
+    dphi2 = dphi * dphi
+    return (
+        p_y + rw_y,
+        p_z + rw_z,
+        dp_y - dphi * rw_z,
+        dp_z + dphi * rw_y,
+        -dp_z - ddphi * rw_z - dphi2 * rw_y,  # P'' = (-arm_y, -arm_z) = (-dp_z, dp_y)
+        dp_y + ddphi * rw_y - dphi2 * rw_z,
+    )
+
+
+@jit
+def pose(theta, lk):
+    """Closed-form pose at arm angle ``theta`` [rad]; ``lk`` holds :data:`LINKAGE` (1-D).
+
+    Returns the tuple :data:`POSE`: rotation phi [rad] with its first two theta derivatives,
+    strut length change [m] with its derivatives, then wheel centre C and contact point T
+    (y, z, dy, dz, ddy, ddz) in the chassis frame [m, m/rad, m/rad^2].
+    """
+    angle = lk[5] + theta
+    arm_y = lk[4] * math.cos(angle)
+    arm_z = lk[4] * math.sin(angle)
+    p_y, p_z = lk[0] + arm_y, lk[1] + arm_z
+    dp_y, dp_z = -arm_z, arm_y
+    ddp_y, ddp_z = -arm_y, -arm_z
+    d_y, d_z = p_y - lk[2], p_z - lk[3]
+    r2 = d_y * d_y + d_z * d_z
+    r = math.sqrt(r2)
+    cos_phi = (lk[6] * d_y + lk[7] * d_z) / r
+    sin_phi = (lk[6] * d_z - lk[7] * d_y) / r
+    d_dot_dp = d_y * dp_y + d_z * dp_z
+    d_cross_dp = d_y * dp_z - d_z * dp_y
+    d_cross_ddp = d_y * ddp_z - d_z * ddp_y
+    dphi = d_cross_dp / r2
+    ddphi = d_cross_ddp / r2 - 2.0 * d_cross_dp * d_dot_dp / (r2 * r2)
+    dstrut = d_dot_dp / r
+    ddstrut = (dp_y * dp_y + dp_z * dp_z + d_y * ddp_y + d_z * ddp_z - dstrut * dstrut) / r
+    rot = (cos_phi, sin_phi, dphi, ddphi)
+    c = _body_point(p_y, p_z, dp_y, dp_z, *rot, lk[9], lk[10])
+    t = _body_point(p_y, p_z, dp_y, dp_z, *rot, lk[11], lk[12])
+    phi = math.atan2(sin_phi, cos_phi)
+    return (phi, dphi, ddphi, r - lk[8], dstrut, ddstrut) + c + t
+
+
+@jit
+def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps):
+    """Forces and accelerations at one state (Lagrange's equations, see :mod:`.mcpherson`).
+
+    Parameters
+    ----------
+    p : ndarray, shape (len(PARAMS),)
+        Packed parameters.
+    z_s, theta, v_s, omega : float
+        State [m, rad, m/s, rad/s].
+    force_n : float
+        Actuator force along the strut [N] (extension positive); with ``semi_active`` it acts
+        only while it opposes the strut rate.
+    semi_active : bool
+    road_z_m, road_zdot_mps : float
+        Road height [m] and rate [m/s] under the tyre.
+
+    Returns
+    -------
+    tuple
+        ``(acc_s, acc_theta, applied_force, strut_rate, travel, travel_rate, penetration, tyre,
+        lateral, bump_over, bump_stop, pose)`` [m/s^2, rad/s^2, N, m/s, m, m/s, m, N, N, m, N,
+        the :func:`pose` tuple].
+    """
+    ps = pose(theta, p[P_LINKAGE:])
+    dphi, ddphi, strut_change, dstrut = ps[1], ps[2], ps[3], ps[4]
+    c_dy, c_dz, c_ddy, c_ddz = ps[8], ps[9], ps[10], ps[11]
+    t_y, t_z, t_dy, t_dz = ps[12], ps[13], ps[14], ps[15]
+    ms, mu, iu = p[P_MS], p[P_MU], p[P_IU]
+    travel = ps[7] - p[P_C0Z]
+    travel_rate = c_dz * omega
+    s_rate = dstrut * omega
+    applied = semi_active_force(force_n, s_rate) if semi_active else force_n
+    strut = p[P_PRELOAD] - p[P_KS] * (strut_change - p[P_S0]) - p[P_CS] * s_rate + applied
+    bump_over = past_limits(travel, p[P_TRAVEL_LIMIT])
+    bump_stop = p[P_BUMP_STIFFNESS] * bump_over
+    penetration = p[P_STATIC_DEFLECTION] + road_z_m - z_s - (t_z - p[P_T0Z])
+    penetration_rate = road_zdot_mps - v_s - t_dz * omega
+    tyre = lateral = 0.0
+    if penetration > 0.0:
+        tyre = relu(p[P_KT] * penetration + p[P_CT] * penetration_rate)
+        lateral = -p[P_KL] * (t_y - p[P_T0Y]) - p[P_CL] * t_dy * omega
+    omega2 = omega * omega
+    rhs_s = tyre - (ms + mu) * G - mu * c_ddz * omega2
+    rhs_theta = (
+        strut * dstrut - (mu * G + bump_stop) * c_dz + tyre * t_dz + lateral * t_dy
+    ) - (mu * (c_dy * c_ddy + c_dz * c_ddz) + iu * dphi * ddphi) * omega2
+    m11 = ms + mu
+    m12 = mu * c_dz
+    m22 = mu * (c_dy * c_dy + c_dz * c_dz) + iu * dphi * dphi
+    det = m11 * m22 - m12 * m12
+    acc_s = (m22 * rhs_s - m12 * rhs_theta) / det
+    acc_theta = (m11 * rhs_theta - m12 * rhs_s) / det
+    return (acc_s, acc_theta, applied, s_rate, travel, travel_rate, penetration, tyre, lateral,
+            bump_over, bump_stop, ps)  # fmt: skip
+
+
+@jit
+def accelerations(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps):
+    """``(acc_s, acc_theta)`` [m/s^2, rad/s^2] (arguments as :func:`evaluate`)."""
+    r = evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps)
+    return r[0], r[1]
+
+
+@jit
+def outputs(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps, out):
+    """Write the output row (layout ``kernel_support.OUTPUTS``) into ``out``."""
+    acc_s, _, applied, s_rate, travel, travel_rate, penetration, tyre, lateral, over, bump, ps = (
+        evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps)
+    )
+    tyre_deflection = penetration - p[P_STATIC_DEFLECTION]
+    values = (
+        z_s, v_s, acc_s, z_s + travel, v_s + travel_rate, travel, travel_rate, tyre_deflection,
+        p[P_KT] * tyre_deflection, 0.0 - ps[0] * (180.0 / math.pi), ps[12] - p[P_T0Y], tyre,
+        bump, over, lateral, ps[3] - p[P_S0], applied, s_rate,
+    )  # fmt: skip
+    write_row(out, values)
+
+
+@jit
+def valid(p, theta):
+    """True inside the linkage's valid (unfolded) arm-angle range."""
+    return p[P_LOW] < theta < p[P_HIGH]

@@ -1,0 +1,19 @@
+"""The comparison benchmark runs end to end (a small version) and writes its report."""
+
+import subprocess
+import sys
+
+
+def test_compare_quick_writes_report(tmp_path):
+    cmd = [sys.executable, "-m", "benchmarks.compare", "--quick", "--envs",
+           "macpherson_gym/QuarterCar-v0", "--seeds", "1", "--opt-evals", "4",
+           "--opt-episodes", "1", "--out", str(tmp_path)]  # fmt: skip
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    summary = (tmp_path / "summary.md").read_text()
+    for name in ("passive", "passive_opt", "skyhook", "lqr", "lqr_preview"):
+        assert f"| {name} |" in summary
+    assert "no shipped ppo policy" in res.stdout
+    assert (tmp_path / "pareto.png").stat().st_size > 10_000
+    assert (tmp_path / "bump.png").stat().st_size > 10_000
+    assert (tmp_path / "scenarios.csv").read_text().count("\n") > 10

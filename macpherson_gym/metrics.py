@@ -19,18 +19,14 @@ Examples
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._signals import Metric, as_metric, as_signal
 from ._validation import check_range
+from .response import TAIL_FRACTION, Peak, peak, settling_time
 from .wk_filter import (
     COMFORT_BANDS,
-    Metric,
-    _as_signal,
-    _out,
     comfort_band,
     vdv,
     weighted_rms_acceleration,
@@ -59,10 +55,6 @@ __all__ = [
     "TAIL_FRACTION",
 ]
 
-#: Fraction of the record (after ``t0``) averaged by ``settling_time(..., final="tail")``.
-TAIL_FRACTION = 0.05
-
-
 def _check_dt(dt: float) -> None:
     check_range("dt", dt, 0.0, low_open=True)
 
@@ -80,8 +72,8 @@ def rms(x: ArrayLike) -> Metric:
     float or ndarray, shape (...)
         RMS, same unit as ``x``.
     """
-    arr = _as_signal("x", x)
-    return _out(np.sqrt(np.mean(arr**2, axis=-1)))
+    arr = as_signal("x", x)
+    return as_metric(np.sqrt(np.mean(arr**2, axis=-1)))
 
 
 def crest_factor(x: ArrayLike) -> Metric:
@@ -99,11 +91,11 @@ def crest_factor(x: ArrayLike) -> Metric:
     -------
     float or ndarray, shape (...)
     """
-    arr = _as_signal("x", x)
+    arr = as_signal("x", x)
     peak_abs = np.max(np.abs(arr), axis=-1)
     root_ms = np.sqrt(np.mean(arr**2, axis=-1))
     ratio = np.divide(peak_abs, root_ms, out=np.full_like(root_ms, np.nan), where=root_ms > 0)
-    return _out(ratio)
+    return as_metric(ratio)
 
 
 def dynamic_tyre_load_ratio(dynamic_tyre_load_n: ArrayLike, static_load_n: ArrayLike) -> Metric:
@@ -121,29 +113,29 @@ def dynamic_tyre_load_ratio(dynamic_tyre_load_n: ArrayLike, static_load_n: Array
     float or ndarray, shape (...)
         ``rms(dynamic) / static``; below about 1/3 lift-off is rare.
     """
-    load = _as_signal("dynamic_tyre_load_n", dynamic_tyre_load_n)
+    load = as_signal("dynamic_tyre_load_n", dynamic_tyre_load_n)
     static = np.asarray(static_load_n, dtype=float)
     check_range("static_load_n", static, 0.0, low_open=True)
-    return _out(np.sqrt(np.mean(load**2, axis=-1)) / static)
+    return as_metric(np.sqrt(np.mean(load**2, axis=-1)) / static)
 
 
 def travel_rms(travel_m: ArrayLike) -> Metric:
     """RMS suspension travel [m] of ``travel_m`` shaped ``(..., n_samples)`` [m]."""
-    return rms(_as_signal("travel_m", travel_m))
+    return rms(as_signal("travel_m", travel_m))
 
 
 def travel_peak(travel_m: ArrayLike) -> Metric:
     """Peak suspension travel ``max|travel|`` [m] of ``travel_m`` shaped ``(..., n_samples)``."""
-    return _peak_abs(_as_signal("travel_m", travel_m))
+    return _peak_abs(as_signal("travel_m", travel_m))
 
 
 def _peak_abs(x: np.ndarray) -> Metric:
-    return _out(np.max(np.abs(x), axis=-1))
+    return as_metric(np.max(np.abs(x), axis=-1))
 
 
 def force_rms(force_n: ArrayLike) -> Metric:
     """RMS actuator force [N] of ``force_n`` shaped ``(..., n_samples)`` [N]."""
-    return rms(_as_signal("force_n", force_n))
+    return rms(as_signal("force_n", force_n))
 
 
 def actuator_power(force_n: ArrayLike, strut_rate_mps: ArrayLike) -> dict[str, Metric]:
@@ -167,136 +159,18 @@ def actuator_power(force_n: ArrayLike, strut_rate_mps: ArrayLike) -> dict[str, M
         effort figure); ``power_rms_w``: RMS of ``P`` [W]; ``power_mean_w``: mean of ``P`` [W]
         (net power delivered; negative for a dissipative actuator).
     """
-    force = _as_signal("force_n", force_n)
-    rate = _as_signal("strut_rate_mps", strut_rate_mps)
+    force = as_signal("force_n", force_n)
+    rate = as_signal("strut_rate_mps", strut_rate_mps)
     if force.shape != rate.shape:
         raise ValueError(
             f"strut_rate_mps must have the shape of force_n {force.shape}, got {rate.shape}"
         )
     power = force * rate
     return {
-        "power_mean_abs_w": _out(np.mean(np.abs(power), axis=-1)),
-        "power_rms_w": _out(np.sqrt(np.mean(power**2, axis=-1))),
-        "power_mean_w": _out(np.mean(power, axis=-1)),
+        "power_mean_abs_w": as_metric(np.mean(np.abs(power), axis=-1)),
+        "power_rms_w": as_metric(np.sqrt(np.mean(power**2, axis=-1))),
+        "power_mean_w": as_metric(np.mean(power, axis=-1)),
     }
-
-
-@dataclass(frozen=True)
-class Peak:
-    """Extremes of a record (floats for one record, arrays of shape ``(...)`` for a batch).
-
-    Attributes
-    ----------
-    value : float or ndarray
-        The signed sample of largest magnitude (the first one on a tie), unit of the signal.
-    maximum, minimum : float or ndarray
-        Largest and smallest sample, unit of the signal.
-    index : int or ndarray of int
-        Sample index of ``value`` (time ``index * dt``).
-    """
-
-    value: Metric
-    maximum: Metric
-    minimum: Metric
-    index: int | np.ndarray
-
-
-def peak(signal: ArrayLike) -> Peak:
-    """Signed extreme of largest magnitude, maximum and minimum of a record.
-
-    Parameters
-    ----------
-    signal : array_like, shape (..., n_samples)
-        Signal, any unit.
-
-    Returns
-    -------
-    Peak
-
-    Examples
-    --------
-    >>> peak([0.5, -2.0, 1.5])
-    Peak(value=-2.0, maximum=1.5, minimum=-2.0, index=1)
-    """
-    x = _as_signal("signal", signal)
-    index = np.argmax(np.abs(x), axis=-1)
-    value = np.take_along_axis(x, index[..., None], axis=-1)[..., 0]
-    return Peak(
-        value=_out(value),
-        maximum=_out(np.max(x, axis=-1)),
-        minimum=_out(np.min(x, axis=-1)),
-        index=int(index) if index.ndim == 0 else index,
-    )
-
-
-def settling_time(
-    signal: ArrayLike,
-    dt: float,
-    t0: float = 0.0,
-    band: float = 0.02,
-    final: float | ArrayLike | str | None = None,
-) -> Metric:
-    """Time after ``t0`` at which a response enters, for good, a band around its final value.
-
-    The band is ``±band * max|signal - final|`` (the largest deviation over the samples at or
-    after ``t0``). The settling time is the last time ``|signal - final|`` falls back inside the
-    band, located to a fraction of a sample by linear interpolation between the last sample
-    outside the band and the next one, and measured from ``t0`` (the start of the road input).
-    Samples before ``t0`` are ignored.
-
-    Parameters
-    ----------
-    signal : array_like, shape (..., n_samples)
-        Response, any unit; sample ``k`` at time ``k * dt``.
-    dt : float
-        Sample period [s], > 0.
-    t0 : float, optional
-        Start of the input [s], ``0 <= t0 <= (n_samples - 1) * dt`` (default 0).
-    band : float, optional
-        Band half-width as a fraction of the largest deviation, in (0, 1) (default 0.02).
-    final : float, array_like of shape (...), "tail" or None, optional
-        Final value. None (default): 0, for events that return to rest. ``"tail"``: the mean of
-        the last :data:`TAIL_FRACTION` of the samples after ``t0`` (at least one), for steps.
-
-    Returns
-    -------
-    float or ndarray, shape (...)
-        Settling time [s]. 0.0 if the signal never leaves the band (it equals ``final``
-        throughout). NaN if it has not settled: the last sample is still outside the band.
-
-    Examples
-    --------
-    >>> t = np.arange(500) * 0.01
-    >>> round(settling_time(np.exp(-t), dt=0.01), 3)  # ln(50) = 3.912
-    3.912
-    """
-    x = _as_signal("signal", signal)
-    _check_dt(dt)
-    check_range("band", band, 0.0, 1.0, low_open=True, high_open=True)
-    n = x.shape[-1]
-    check_range("t0", t0, 0.0, (n - 1) * dt)
-    i0 = min(math.ceil(t0 / dt - 1e-9), n - 1)
-    x = x[..., i0:]
-    m = x.shape[-1]
-    if isinstance(final, str):
-        if final != "tail":
-            raise ValueError(f"final must be a number, an array, 'tail' or None, got {final!r}")
-        final_value = x[..., -max(1, math.ceil(TAIL_FRACTION * m)) :].mean(axis=-1)
-    else:
-        final_value = np.asarray(0.0 if final is None else final, dtype=float)
-        check_range("final", final_value)
-    dev = np.abs(x - final_value[..., None])
-    threshold = band * dev.max(axis=-1)
-    outside = dev > threshold[..., None]
-    last = m - 1 - np.argmax(outside[..., ::-1], axis=-1)
-    nxt = np.minimum(last + 1, m - 1)
-    d_last = np.take_along_axis(dev, last[..., None], axis=-1)[..., 0]
-    d_next = np.take_along_axis(dev, nxt[..., None], axis=-1)[..., 0]
-    drop = d_last - d_next
-    frac = np.divide(d_last - threshold, drop, out=np.zeros_like(drop), where=drop > 0)
-    crossing = (i0 + last + frac) * dt - t0
-    result = np.where(last == m - 1, np.nan, crossing)
-    return _out(np.where(outside.any(axis=-1), result, 0.0))
 
 
 def summarize(
@@ -363,7 +237,7 @@ def summarize(
         "strut_rate_mps": strut_rate_mps,
         "camber_deg": camber_deg,
     }
-    arrays = {k: _as_signal(k, v) for k, v in signals.items() if v is not None}
+    arrays = {k: as_signal(k, v) for k, v in signals.items() if v is not None}
     shape = arrays["body_acc_mps2"].shape
     for name, arr in arrays.items():
         if arr.shape != shape:
@@ -379,13 +253,13 @@ def summarize(
         "acc_rms": rms(acc),
         "acc_peak": _peak_abs(acc),
         "acc_wk_rms": rms(acc_w),
-        "vdv": _out((np.sum(acc_w**4, axis=-1) * dt) ** 0.25),
+        "vdv": as_metric((np.sum(acc_w**4, axis=-1) * dt) ** 0.25),
         "acc_wk_crest": crest_factor(acc_w),
         "tyre_load_ratio_rms": dynamic_tyre_load_ratio(load, static_tyre_load_n),
-        "tyre_load_ratio_peak": _out(_peak_abs(load) / np.asarray(static_tyre_load_n, float)),
+        "tyre_load_ratio_peak": as_metric(_peak_abs(load) / np.asarray(static_tyre_load_n, float)),
         "travel_rms_m": rms(travel),
         "travel_peak_m": travel_peak(travel),
-        "travel_peak_ratio": _out(_peak_abs(travel) / np.asarray(travel_limit_m, float)),
+        "travel_peak_ratio": as_metric(_peak_abs(travel) / np.asarray(travel_limit_m, float)),
         "force_rms_n": rms(force),
         "force_peak_n": _peak_abs(force),
     }

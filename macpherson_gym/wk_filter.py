@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import fft as sp_fft
 
+from ._signals import Metric, as_metric, as_signal
 from ._validation import check_range
 
 __all__ = [
@@ -42,7 +43,6 @@ __all__ = [
     "WK_TAIL_S",
 ]
 
-Metric = float | np.ndarray  # a float for one record, an array of shape (...) for a batch
 
 _F1, _Q1 = 0.4, 1.0 / math.sqrt(2.0)  # [Hz], [-] high-pass
 _F2, _Q2 = 100.0, 1.0 / math.sqrt(2.0)  # [Hz], [-] low-pass
@@ -147,7 +147,7 @@ def wk_weight(signal: ArrayLike, dt: float, *, remove_mean: bool = True) -> np.n
     >>> round(float(np.sqrt(np.mean(a_w[1000:] ** 2)) * np.sqrt(2)), 3)  # |Wk(4 Hz)| = 0.967
     0.967
     """
-    x = _as_signal("signal", signal)
+    x = as_signal("signal", signal)
     check_range("dt", dt, 0.0, low_open=True)
     n = x.shape[-1]
     if remove_mean:
@@ -185,8 +185,8 @@ def weighted_rms_acceleration(acc: ArrayLike, dt: float) -> Metric:
     float or ndarray, shape (...)
         ``a_w`` [m/s^2], with the weighting of :func:`wk_weight` (start-up transient included).
     """
-    a_w = wk_weight(_as_signal("acc", acc), dt)
-    return _out(np.sqrt(np.mean(a_w**2, axis=-1)))
+    a_w = wk_weight(as_signal("acc", acc), dt)
+    return as_metric(np.sqrt(np.mean(a_w**2, axis=-1)))
 
 
 def vdv(acc: ArrayLike, dt: float, *, weighted: bool = True) -> Metric:
@@ -210,11 +210,11 @@ def vdv(acc: ArrayLike, dt: float, *, weighted: bool = True) -> Metric:
     float or ndarray, shape (...)
         VDV [m/s^1.75].
     """
-    arr = _as_signal("acc", acc)
+    arr = as_signal("acc", acc)
     check_range("dt", dt, 0.0, low_open=True)
     if weighted:
         arr = wk_weight(arr, dt)
-    return _out((np.sum(arr**4, axis=-1) * dt) ** 0.25)
+    return as_metric((np.sum(arr**4, axis=-1) * dt) ** 0.25)
 
 
 def comfort_band(a_w: float) -> str:
@@ -240,32 +240,3 @@ def comfort_band(a_w: float) -> str:
     value = float(np.asarray(a_w, dtype=float))
     check_range("a_w", value, 0.0)
     return " to ".join(label for low, high, label in COMFORT_BANDS if low <= value < high)
-
-
-def _as_signal(name: str, value: ArrayLike) -> np.ndarray:
-    """``value`` as a float array with time on its last axis, or `ValueError` naming ``name``.
-
-    Parameters
-    ----------
-    name : str
-        Argument name used in the message.
-    value : array_like, shape (..., n_samples)
-        The signal; it must have at least one dimension and one sample.
-
-    Returns
-    -------
-    ndarray of float, shape (..., n_samples)
-    """
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0 or arr.shape[-1] == 0 or arr.size == 0:
-        raise ValueError(
-            f"{name} must be an array of shape (..., n_samples) with n_samples >= 1, "
-            f"got shape {arr.shape}"
-        )
-    return arr
-
-
-def _out(value: np.ndarray) -> Metric:
-    """A 0-d result as ``float``, a batch result as an array."""
-    arr = np.asarray(value)
-    return float(arr) if arr.ndim == 0 else arr

@@ -1,0 +1,46 @@
+"""Property-based checks (hypothesis) of invariants that must hold for any input."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from macpherson_gym import roads
+from macpherson_gym.actuator import applied_force
+from macpherson_gym.rewards import RewardWeights, reward_terms
+
+finite = st.floats(-1e3, 1e3, allow_nan=False)
+
+
+@settings(max_examples=50, deadline=None)
+@given(height=st.floats(-0.5, 0.5), rise=st.floats(1e-3, 2.0), speed=st.floats(1.0, 40.0),
+       resolution=st.floats(0.0, 0.01))  # fmt: skip
+def test_step_is_monotone_and_ends_at_its_height(height, rise, speed, resolution):
+    x = np.linspace(0.0, 5.0, 2001)
+    z, slope = roads.Step(height, start_m=1.0, rise_m=rise).realize(x, speed, None, resolution)
+    assert np.all(np.diff(z) * np.sign(height) >= -1e-15)
+    assert np.all(np.abs(z) <= abs(height) + 1e-15)
+    assert np.all(slope * np.sign(height) >= 0.0)
+    if 1.0 + max(rise, resolution * speed) < 5.0:
+        assert z[-1] == np.float64(height) or abs(z[-1] - height) < 1e-12
+
+
+@settings(max_examples=50, deadline=None)
+@given(force=finite, rate=finite)
+def test_semi_active_force_never_adds_energy(force, rate):
+    f = applied_force(np.float64(force), np.float64(rate), semi_active=True)
+    assert f * rate <= 0.0 and f in (force, 0.0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(acc=finite, load=finite, camber=st.floats(-10, 10), travel=st.floats(-0.3, 0.3),
+       action=st.floats(-1, 1), pen=st.floats(-0.05, 0.05))  # fmt: skip
+def test_reward_terms_are_non_negative_and_scale_with_weights(acc, load, camber, travel, action,
+                                                              pen):  # fmt: skip
+    w = RewardWeights(comfort=1.0, handling=2.0, camber=0.5, travel=3.0, effort=0.1,
+                      bump_stop=1.0)  # fmt: skip
+    terms = reward_terms(w, acc, load, camber, travel, action, pen, 5000.0, 0.1)
+    double = reward_terms(RewardWeights(**{k: 2 * v for k, v in w.as_dict().items()}), acc, load,
+                          camber, travel, action, pen, 5000.0, 0.1)  # fmt: skip
+    for name, value in terms.items():
+        assert value >= 0.0
+        assert double[name] == 2 * value or abs(double[name] - 2 * value) <= 1e-12 * value

@@ -12,16 +12,19 @@ acceleration, which ``info`` does not carry:
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import macpherson_gym  # noqa: F401  (registers the envs)
+from macpherson_gym._validation import reject_unknown
 from macpherson_gym.evaluation import rollout
 from macpherson_gym.models.quarter_car import G
+from macpherson_gym.roads import ISO8608, Bump, Chirp, Flat, Pothole, Sine, Step
 
-__all__ = ["run_env", "full_env_id", "road_rate"]
+__all__ = ["run_env", "full_env_id", "road_rate", "parse_road", "ROADS"]
 
 
 def full_env_id(env_id: str) -> str:
@@ -67,14 +70,21 @@ def run_env(
         ``body_vel_mps``, ``wheel_vel_mps`` [m/s] and ``wheel_acc_mps2`` [m/s^2], and
         ``params`` (the parameter dataclass used).
     """
-    env = gym.make(full_env_id(env_id), road=road, speed=speed_mps, duration_s=duration_s,
-                   dt=dt, substeps=substeps, **env_options)  # fmt: skip
+    env = gym.make(
+        full_env_id(env_id),
+        road=road,
+        speed=speed_mps,
+        duration_s=duration_s,
+        dt=dt,
+        substeps=substeps,
+        **env_options,
+    )
     base = env.unwrapped
     states: list[np.ndarray] = []
     out = rollout(env, policy, seed=0, callback=lambda info: states.append(base.get_state()["x"]))
     env.close()
     p = base.params
-    state = np.array(states)
+    state = np.array(states)[: len(out["time_s"])]  # a failing last step is not in `out`
     q = state[:, :-1]
     zero = np.zeros(len(q))
     velocities = base.model.outputs(q, zero, zero, zero, p)  # velocities need no road input
@@ -93,3 +103,39 @@ def road_rate(road: Any, speed_mps: float, time_s: np.ndarray, resolution_s: flo
     x_m = speed_mps * np.asarray(time_s, dtype=float)
     _, slope = road.realize(x_m, speed_mps, np.random.default_rng(0), resolution_s)
     return speed_mps * np.asarray(slope, dtype=float)
+
+
+ROADS = {
+    "bump": Bump,
+    "pothole": Pothole,
+    "step": Step,
+    "sine": Sine,
+    "chirp": Chirp,
+    "iso": ISO8608,
+    "flat": Flat,
+}
+
+
+def parse_road(spec: str) -> Any:
+    """A road from a command-line spec: ``name`` or ``name:key=value,...``.
+
+    Names: ``bump``, ``pothole``, ``step``, ``sine``, ``chirp``, ``iso``, ``flat``; the keys
+    are the fields of the road's dataclass (``bump:height=0.08,length=1.5``); ``iso:C`` is
+    short for ``iso:road_class=C``. Unknown names or keys raise `ValueError`.
+    """
+    name, _, rest = spec.partition(":")
+    if name not in ROADS:
+        raise ValueError(
+            f"road must be one of {sorted(ROADS)!r} (optionally ':key=value,...'), got {spec!r}"
+        )
+    cls = ROADS[name]
+    options: dict[str, Any] = {}
+    for item in filter(None, rest.split(",")):
+        key, sep, value = item.partition("=")
+        if not sep and cls is ISO8608:
+            key, value = "road_class", key
+        elif not sep:
+            raise ValueError(f"road option {item!r} must be key=value")
+        options[key] = value if key == "road_class" else float(value)
+    reject_unknown(f"{name} road option", options, (f.name for f in fields(cls)))
+    return cls(**options)

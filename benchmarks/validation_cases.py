@@ -25,7 +25,17 @@ from . import validation_mujoco as vm
 from .runs import road_rate, run_env
 from .validation_linear import equivalent_quarter_car
 
-__all__ = ["Case", "CASES", "SAMPLE_DT", "run_case", "event_metrics", "compare", "SIGNALS"]
+__all__ = [
+    "Case",
+    "CASES",
+    "SAMPLE_DT",
+    "SIGNALS",
+    "run_case",
+    "event_metrics",
+    "differences",
+    "compare",
+    "load_rows",
+]
 
 SAMPLE_DT = 0.002  # [s] sample (control) period of every model in the comparison
 DURATION_S = 6.0  # [s] long enough for every case to settle
@@ -65,9 +75,14 @@ def _ours_loads(run: dict, case: Case, resolution_s: float) -> dict[str, np.ndar
     return component_loads(q, run["actuator_force_n"], run["road_height_m"], road_zd, run["params"])
 
 
-def run_case(case: Case, params: mcpherson.McPhersonParams, duration_s: float = DURATION_S,
-             settings: vm.SolverSettings = vm.TIGHT, sample_dt: float = SAMPLE_DT,
-             models: tuple[str, ...] = MODELS) -> dict[str, dict[str, np.ndarray]]:  # fmt: skip
+def run_case(
+    case: Case,
+    params: mcpherson.McPhersonParams,
+    duration_s: float = DURATION_S,
+    settings: vm.SolverSettings = vm.TIGHT,
+    sample_dt: float = SAMPLE_DT,
+    models: tuple[str, ...] = MODELS,
+) -> dict[str, dict[str, np.ndarray]]:
     """Time histories of one case: model name -> signals (arrays over the same samples).
 
     ``ours`` and ``quarter_car`` are the envs (RK4, one step per sample; loads of ``ours``
@@ -77,16 +92,19 @@ def run_case(case: Case, params: mcpherson.McPhersonParams, duration_s: float = 
     common = {"dt": sample_dt, "substeps": 1, "actuator": {"time_constant_s": 0.0}}
     out: dict[str, dict[str, np.ndarray]] = {}
     if "ours" in models:
-        run = run_env("McPherson-v0", case.road, case.speed_mps, duration_s, params=params,
-                      **common)  # fmt: skip
+        run = run_env(
+            "McPherson-v0", case.road, case.speed_mps, duration_s, params=params, **common
+        )
         out["ours"] = run | _ours_loads(run, case, resolution)
     if "mujoco" in models:
-        out["mujoco"] = vm.simulate(params, case.road, case.speed_mps, duration_s, sample_dt,
-                                    settings, resolution)  # fmt: skip
+        out["mujoco"] = vm.simulate(
+            params, case.road, case.speed_mps, duration_s, sample_dt, settings, resolution
+        )
     if "quarter_car" in models:
         qc, _ = equivalent_quarter_car(params)
-        out["quarter_car"] = run_env("QuarterCar-v0", case.road, case.speed_mps, duration_s,
-                                     params=qc, **common)  # fmt: skip
+        out["quarter_car"] = run_env(
+            "QuarterCar-v0", case.road, case.speed_mps, duration_s, params=qc, **common
+        )
     return out
 
 
@@ -105,13 +123,27 @@ def event_metrics(signal: np.ndarray, dt: float, t0: float) -> dict[str, float]:
     return row
 
 
-def compare(runs: dict[str, dict[str, np.ndarray]], case: Case,
-            dt: float = SAMPLE_DT) -> list[dict[str, Any]]:  # fmt: skip
+def differences(row: dict[str, float], base: dict[str, float]) -> dict[str, float]:
+    """Peak and settling-time differences [%] of :func:`event_metrics` rows from ``base``.
+
+    The peak is compared with the row's extreme of the sign of the base's peak, so that a
+    response whose largest swing changes sign is not reported as 200 % off.
+    """
+    same_sign = row["max"] if base["peak"] > 0 else row["min"]
+    return {
+        "peak_diff_pct": 100.0 * (same_sign / base["peak"] - 1.0),
+        "settling_diff_pct": 100.0 * (row["settling_s"] / base["settling_s"] - 1.0),
+    }
+
+
+def compare(
+    runs: dict[str, dict[str, np.ndarray]], case: Case, dt: float = SAMPLE_DT
+) -> list[dict[str, Any]]:
     """Rows of the paper's table 3 for one case, with the differences from our model.
 
-    One row per (signal, model): the :func:`event_metrics`, the peak and settling-time
-    differences from ``ours`` [%], the RMS difference of the time histories over the RMS of
-    ours [%], and (McPherson models) the peak loads.
+    One row per (signal, model): the :func:`event_metrics`, the peak difference from ``ours``
+    [%] (of the model's extreme with the sign of our peak), the settling-time difference [%],
+    and the RMS difference of the time histories over the RMS of ours [%].
     """
     rows = []
     ref = runs["ours"]
@@ -120,8 +152,7 @@ def compare(runs: dict[str, dict[str, np.ndarray]], case: Case,
         for model, run in runs.items():
             row = {"case": case.name, "signal": signal, "model": model}
             row |= event_metrics(run[signal], dt, case.start_s)
-            row["peak_diff_pct"] = 100.0 * (row["peak"] / base["peak"] - 1.0)
-            row["settling_diff_pct"] = 100.0 * (row["settling_s"] / base["settling_s"] - 1.0)
+            row |= differences(row, base)
             diff = run[signal] - ref[signal]
             row["rms_diff_pct"] = 100.0 * metrics.rms(diff) / metrics.rms(ref[signal])
             rows.append(row)
@@ -134,11 +165,16 @@ def load_rows(runs: dict[str, dict[str, np.ndarray]], case: Case) -> list[dict[s
     for name in LOAD_NAMES:
         ours, other = runs["ours"][name], runs["mujoco"][name]
         span = float(np.ptp(ours))
-        rows.append({
-            "case": case.name, "load": name,
-            "ours_max": float(ours.max()), "ours_min": float(ours.min()),
-            "mujoco_max": float(other.max()), "mujoco_min": float(other.min()),
-            "max_abs_diff": float(np.max(np.abs(ours - other))),
-            "max_abs_diff_pct_of_range": 100.0 * float(np.max(np.abs(ours - other))) / span,
-        })  # fmt: skip
+        rows.append(
+            {
+                "case": case.name,
+                "load": name,
+                "ours_max": float(ours.max()),
+                "ours_min": float(ours.min()),
+                "mujoco_max": float(other.max()),
+                "mujoco_min": float(other.min()),
+                "max_abs_diff": float(np.max(np.abs(ours - other))),
+                "max_abs_diff_pct_of_range": 100.0 * float(np.max(np.abs(ours - other))) / span,
+            }
+        )
     return rows

@@ -28,11 +28,16 @@ whatever the control law. With ``ct > 0`` the road velocity enters too and the p
 from __future__ import annotations
 
 import numpy as np
+from scipy.signal import lsim
 
+from macpherson_gym import metrics
 from macpherson_gym.models import mcpherson, quarter_car
 from macpherson_gym.models.linear import modes_from_state_matrix
 from macpherson_gym.models.mcpherson_linear import second_order_matrices
 from macpherson_gym.models.quarter_car import OUTPUT_NAMES, G, QuarterCarParams
+from macpherson_gym.roads import Bump
+
+from .runs import run_env
 
 __all__ = [
     "equivalent_quarter_car",
@@ -40,6 +45,8 @@ __all__ = [
     "frequency_response",
     "invariant_points",
     "CONTROLLERS",
+    "linear_vs_nonlinear",
+    "LINEARITY_SIGNALS",
 ]
 
 #: Fixed feedback laws for the frequency responses: output name -> gain [N per unit output].
@@ -83,9 +90,15 @@ def equivalent_quarter_car(params: mcpherson.McPhersonParams) -> tuple[QuarterCa
     wheel_rate = (m["stiffness"][1, 1] - p.kt * t.dz**2) / cdz2
     wheel_damping = (m["damping"][1, 1] - p.ct * t.dz**2) / cdz2
     qc = QuarterCarParams(
-        ms=p.ms, mu=p.mu, ks=float(wheel_rate), cs=float(wheel_damping), kt=p.kt, ct=p.ct,
-        travel_limit_m=p.travel_limit_m, bump_stop_stiffness=p.bump_stop_stiffness,
-    )  # fmt: skip
+        ms=p.ms,
+        mu=p.mu,
+        ks=float(wheel_rate),
+        cs=float(wheel_damping),
+        kt=p.kt,
+        ct=p.ct,
+        travel_limit_m=p.travel_limit_m,
+        bump_stop_stiffness=p.bump_stop_stiffness,
+    )
     coupling = float((p.mu * c.dy**2 + p.Iu * pose.dphi**2) / cdz2)
     mass = np.array([[p.ms + coupling, -coupling], [-coupling, p.mu + coupling]])
     stiff = np.array([[qc.ks, -qc.ks], [-qc.ks, qc.ks + qc.kt]])
@@ -119,8 +132,9 @@ def state_feedback(c: np.ndarray, gains: dict[str, float]) -> np.ndarray:
     return k
 
 
-def frequency_response(linear, gains: dict[str, float], freqs_hz: np.ndarray,
-                       outputs: tuple[str, ...]) -> dict[str, np.ndarray]:  # fmt: skip
+def frequency_response(
+    linear, gains: dict[str, float], freqs_hz: np.ndarray, outputs: tuple[str, ...]
+) -> dict[str, np.ndarray]:
     """Complex response per metre of road height, with ``F = k x`` from :func:`state_feedback`.
 
     Parameters
@@ -161,3 +175,77 @@ def invariant_points(ms: float, mu: float, kt: float) -> dict[str, tuple[float, 
         "body_acc_mps2": (np.sqrt(kt / mu) / (2 * np.pi), kt / ms),
         "suspension_travel_m": (np.sqrt(kt / (ms + mu)) / (2 * np.pi), (ms + mu) / ms),
     }
+
+
+#: Signals compared between the nonlinear and the linearised McPherson car.
+LINEARITY_SIGNALS = ("body_acc_mps2", "suspension_travel_m", "dynamic_tyre_load_n", "camber_deg")
+
+
+def linear_response(
+    params: mcpherson.McPhersonParams,
+    road,
+    speed_mps: float,
+    time_s: np.ndarray,
+    resolution_s: float,
+    oversample: int = 4,
+) -> dict[str, np.ndarray]:
+    """Passive response of the linearised car (``lsim``, first-order hold) at ``time_s`` [s].
+
+    The road is realised on a grid ``oversample`` times finer than ``time_s`` (uniform, from
+    ``dt``), as the env realises it, and both its height and rate drive the model.
+    """
+    a, _, e, c, d = mcpherson.linearize(params)
+    dt = float(time_s[1] - time_s[0])
+    t = np.arange(0, oversample * len(time_s) + 1) * (dt / oversample)
+    z, slope = road.realize(speed_mps * t, speed_mps, np.random.default_rng(0), resolution_s)
+    u = np.column_stack([z - z[0], speed_mps * slope])
+    _, y, _ = lsim((a, e, c, d[:, 1:]), u, t)
+    y = y[oversample::oversample]
+    return {name: y[:, i] for i, name in enumerate(OUTPUT_NAMES)}
+
+
+def linear_vs_nonlinear(
+    params: mcpherson.McPhersonParams,
+    heights_m: tuple[float, ...],
+    speed_mps: float,
+    length_m: float,
+    duration_s: float = 4.0,
+    dt: float = 0.005,
+) -> tuple[list[dict], dict]:
+    """Bumps of growing height: nonlinear env against the linearisation.
+
+    Returns
+    -------
+    rows : list of dict
+        Per height: ``<signal>_rms_err_pct`` (RMS of the difference over the RMS of the
+        nonlinear response, %) and ``<signal>_peak_ratio`` (nonlinear / linear largest
+        magnitude) for :data:`LINEARITY_SIGNALS`, ``lift_off`` (the tyre left the road) and
+        ``bump_stop`` (travel past the limit).
+    histories : dict
+        height -> {"nonlinear": run, "linear": outputs}, for the figures.
+    """
+    rows, histories = [], {}
+    for height in heights_m:
+        road = Bump(height, length_m)
+        run = run_env(
+            "McPherson-v0",
+            road,
+            speed_mps,
+            duration_s,
+            dt=dt,
+            substeps=2,
+            params=params,
+            actuator={"time_constant_s": 0.0},
+        )
+        lin = linear_response(params, road, speed_mps, np.concatenate([[0.0], run["time_s"]]), dt)
+        lin = {k: v[: len(run["time_s"])] for k, v in lin.items()}
+        row = {"height_m": height, "speed_mps": speed_mps, "length_m": length_m}
+        for name in LINEARITY_SIGNALS:
+            diff = run[name] - lin[name]
+            row[f"{name}_rms_err_pct"] = 100.0 * metrics.rms(diff) / metrics.rms(run[name])
+            row[f"{name}_peak_ratio"] = np.max(np.abs(run[name])) / np.max(np.abs(lin[name]))
+        row["lift_off"] = bool(np.min(run["tyre_force_n"]) <= 0.0)
+        row["bump_stop"] = bool(np.max(np.abs(run["suspension_travel_m"])) > params.travel_limit_m)
+        rows.append(row)
+        histories[height] = {"nonlinear": run, "linear": lin}
+    return rows, histories

@@ -14,8 +14,8 @@ Examples
 --------
 >>> from macpherson_gym.evaluation import evaluate, SUITE
 >>> records = evaluate(None, "macpherson_gym/QuarterCar-v0", scenarios=SUITE[:1], n_seeds=1)
->>> sorted(records[0])[:3]
-['acc_peak', 'acc_rms', 'acc_wk_rms']
+>>> records[0]["scenario"], "acc_wk_rms" in records[0], "cost" in records[0]
+('ISO-A@10', True, True)
 """
 
 from __future__ import annotations

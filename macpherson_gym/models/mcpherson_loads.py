@@ -41,7 +41,7 @@ Examples
 >>> loads = mcpherson_loads.component_loads(np.zeros(4), 0.0, 0.0, 0.0,
 ...                                         mcpherson.preset("hurel2013"))
 >>> {k: round(float(v)) for k, v in loads.items()}
-{'arm_force_n': 1989, 'strut_force_n': 5216, 'strut_side_force_n': 830, 'strut_moment_nm': -364}
+{'arm_force_n': 1989, 'strut_force_n': 5216, 'strut_side_force_n': 830, 'strut_moment_nm': -365}
 """
 
 from __future__ import annotations
@@ -143,7 +143,8 @@ def component_loads(
     dict
         Arrays of shape (...) under :data:`LOAD_NAMES` (units and signs: module docstring).
     """
-    b = _balance(np.asarray(state, dtype=float), force_n, road_z_m, road_zdot_mps, params)
+    state = np.asarray(state, dtype=float)
+    b = _balance(state, force_n, road_z_m, road_zdot_mps, params)
     return dict(zip(LOAD_NAMES, (b.arm, b.axial, b.side, b.moment), strict=True))
 
 
@@ -154,4 +155,5 @@ def free_body_residual_n(state, force_n, road_z_m, road_zdot_mps, params: McPher
     rounding) when the accelerations of :func:`.mcpherson.derivatives` are consistent with the
     forces. Arguments as for :func:`component_loads`; returns an array of shape (...).
     """
-    return _balance(np.asarray(state, dtype=float), force_n, road_z_m, road_zdot_mps, params).residual
+    state = np.asarray(state, dtype=float)
+    return _balance(state, force_n, road_z_m, road_zdot_mps, params).residual

@@ -52,12 +52,14 @@ def controllers(env_id: str, args: argparse.Namespace, log: Callable[[str], None
         out.insert(1, Controller("passive_opt", lambda env: agents.make("passive", env),
                                  {"params": opt.params}))  # fmt: skip
     for algo in ("ppo", "sac"):
-        path = agents.shipped_policy_path(env_id, algo)
-        if not path.is_file():
-            log(f"{env_id}: no shipped {algo} policy ({path}): skipped")
-            continue
-        policy = agents.policy.load_policy(path)
-        out.append(Controller(algo, lambda env, p=policy: p, dict(policy.env_kwargs)))
+        base = agents.shipped_policy_path(env_id, algo)
+        paths = sorted(base.parent.glob(f"{base.stem}*.npz"))  # e.g. also ..._ppo_preview50.npz
+        if not paths:
+            log(f"{env_id}: no shipped {algo} policy ({base}): skipped")
+        for path in paths:
+            policy = agents.policy.load_policy(path)
+            name = algo + path.stem[len(base.stem):]
+            out.append(Controller(name, lambda env, p=policy: p, dict(policy.env_kwargs)))
     return out
 
 

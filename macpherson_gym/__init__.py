@@ -1,7 +1,8 @@
 """macpherson-gym: reinforcement-learning benchmark for active vehicle suspension.
 
 Importing the package registers ``macpherson_gym/QuarterCar-v0`` (and ``McPherson-v0``) with
-Gymnasium.
+Gymnasium, each with a native batched vector env: ``gym.make_vec(id, num_envs=N)`` builds a
+:class:`~macpherson_gym.envs.vector_env.SuspensionVectorEnv`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,11 @@ _ENVS = {
     "macpherson_gym/QuarterCar-v0": "macpherson_gym.envs.quarter_car:QuarterCarEnv",
 }
 
+_VECTOR_ENVS = {
+    "macpherson_gym/McPherson-v0": "macpherson_gym.envs.vector_env:McPhersonVectorEnv",
+    "macpherson_gym/QuarterCar-v0": "macpherson_gym.envs.vector_env:QuarterCarVectorEnv",
+}
+
 for _env_id, _entry_point in _ENVS.items():
     if _env_id not in registry:
-        register(id=_env_id, entry_point=_entry_point)
+        register(id=_env_id, entry_point=_entry_point, vector_entry_point=_VECTOR_ENVS[_env_id])

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import check_choice, check_range, reject_unknown
+from .models.kernel_support import broadcast_rows, semi_active_rows
 
 __all__ = ["ActuatorConfig", "make_actuator", "applied_force"]
 
@@ -66,4 +67,7 @@ def applied_force(force_n, strut_rate_mps, semi_active: bool):
     """Force that acts on the car [N]: in semi-active mode only while it opposes the strut rate."""
     if not semi_active:
         return force_n
-    return np.where(force_n * strut_rate_mps <= 0.0, force_n, 0.0)
+    shape, (force, rate) = broadcast_rows((force_n, strut_rate_mps), (False, False))
+    out = np.empty(force.shape)
+    semi_active_rows(force, rate, out)  # the compiled rule the simulation applies
+    return out.reshape(shape)

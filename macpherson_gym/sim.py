@@ -3,8 +3,10 @@
 The full state is the model's state with the actuator force appended, shape ``(..., n + 1)``.
 Roads are realised once per episode on a grid of half substeps (distance ``speed * h / 2``,
 ``h = dt / substeps``), so the RK4 stages of every substep read the road at grid points, with no
-interpolation. Every function here is batch-first and pure; the envs, the LQR design and the
-benchmarks all step through :func:`step`.
+interpolation. Every function here is batch-first and pure. The integration itself is the
+compiled kernel :func:`.sim_kernel.rk4`: :func:`step` and :func:`full_derivatives` loop it over a
+broadcast batch, and the envs' step kernels (:mod:`.envs.step_kernel`) call it directly, so the
+single env, the vector env, the LQR checks and the benchmarks all run the same code.
 """
 
 from __future__ import annotations
@@ -14,8 +16,10 @@ from types import ModuleType
 
 import numpy as np
 
+from . import sim_kernel
 from ._validation import check_range
-from .actuator import ActuatorConfig, applied_force
+from .actuator import ActuatorConfig
+from .models.kernel_support import broadcast_rows
 
 __all__ = ["Integrator", "full_derivatives", "step", "road_grid_points"]
 
@@ -64,14 +68,21 @@ def full_derivatives(model: ModuleType, params, actuator: ActuatorConfig, x, com
     z, zd : ndarray, shape (...)
         Road height [m] and rate [m/s] under the tyre.
     """
-    q = x[..., :-1]
-    force = applied_force(x[..., -1], model.strut_rate(q, params), actuator.mode == "semi_active")
-    dq = model.derivatives(q, force, z, zd, params)
-    if actuator.has_lag:
-        df = (command_n - x[..., -1]) / actuator.time_constant_s
-    else:
-        df = np.zeros_like(x[..., -1])
-    return np.concatenate([dq, df[..., None]], axis=-1)
+    _check_full_state(x)
+    args = (params.packed, x, command_n, z, zd)
+    shape, rows = broadcast_rows(args, (True, True, False, False, False))
+    out = np.empty((rows[1].shape[0], 5))
+    sim_kernel.derivative_rows(model.MODEL_ID, *rows, *_actuator_flags(actuator), out)
+    return out.reshape(shape + (5,))
+
+
+def _actuator_flags(actuator: ActuatorConfig) -> tuple[bool, float]:
+    return actuator.mode == "semi_active", float(actuator.time_constant_s)
+
+
+def _check_full_state(x) -> None:
+    if np.shape(x)[-1:] != (5,):
+        raise ValueError(f"x must have shape (..., 5) (4 states and the force), got {np.shape(x)}")
 
 
 def step(
@@ -98,16 +109,15 @@ def step(
     -------
     ndarray, shape (..., n + 1)
     """
-    h = integrator.h
-    if not actuator.has_lag:
-        x = np.concatenate([x[..., :-1], np.asarray(command_n, dtype=float)[..., None]], axis=-1)
-    for j in range(integrator.substeps):
-        i = 2 * j
-        z0, z1, z2 = road_z[..., i], road_z[..., i + 1], road_z[..., i + 2]
-        d0, d1, d2 = road_zd[..., i], road_zd[..., i + 1], road_zd[..., i + 2]
-        k1 = full_derivatives(model, params, actuator, x, command_n, z0, d0)
-        k2 = full_derivatives(model, params, actuator, x + 0.5 * h * k1, command_n, z1, d1)
-        k3 = full_derivatives(model, params, actuator, x + 0.5 * h * k2, command_n, z1, d1)
-        k4 = full_derivatives(model, params, actuator, x + h * k3, command_n, z2, d2)
-        x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return x
+    _check_full_state(x)
+    args = (params.packed, x, command_n, road_z, road_zd)
+    shape, rows = broadcast_rows(args, (True, True, False, True, True))
+    if rows[3].shape[1] != integrator.points_per_step + 1:
+        raise ValueError(f"road_z must have {integrator.points_per_step + 1} points per period")
+    out = np.empty((rows[1].shape[0], 5))
+    semi, tau = _actuator_flags(actuator)
+    road = np.stack(rows[3:], axis=1)
+    sim_kernel.step_rows(
+        model.MODEL_ID, *rows[:3], road, semi, tau, integrator.h, integrator.substeps, out
+    )
+    return out.reshape(shape + (5,))

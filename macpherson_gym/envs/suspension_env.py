@@ -1,30 +1,46 @@
 """The Gymnasium adapter shared by both envs: options, reset, step, state access.
 
 The physics lives in :mod:`macpherson_gym.models` and :mod:`macpherson_gym.sim`; this class only
-composes them (roads, actuator, observation, reward) and does the bookkeeping of an episode.
+composes them (roads, actuator, observation, reward) and does the bookkeeping of an episode. The
+env is a batch of one (:class:`.episode.EpisodeBatch`): ``reset`` draws the episode and ``step``
+makes one call of the compiled step kernel (:mod:`.step_kernel`), the same the vector env makes
+for N envs, which computes actuator, RK4, outputs, failure check, observation and reward.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
+import operator
 from collections.abc import Mapping
 from types import ModuleType
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 
 from .. import sim
 from .._validation import check_choice, check_range, reject_unknown
-from ..actuator import applied_force, make_actuator
-from ..rewards import RewardWeights, make_weights, reward_terms
+from ..actuator import make_actuator
+from ..models.kernel_support import OUTPUTS
+from ..models.model_kernel import evaluate_rows
+from ..rewards import TERMS, RewardWeights, make_weights
 from ..roads import Mix, Road
-from .linear_model import LinearModel, build_linear_model
-from .observation import PREVIEW_SCALE_M, channels, observation_names
+from .episode import FAILURE_ACC_MPS2, FAILURE_TRAVEL_FACTOR, RESET_OPTIONS, EpisodeBatch
+from .observation import channels, observation_names
+from .step_kernel import I_FAILURE, I_TRUNCATED, INFO_OFFSET, N_INFO, PAST_END, STEP, step_serial
 
-__all__ = ["SuspensionEnv"]
+if TYPE_CHECKING:
+    from .linear_model import LinearModel
 
-RESET_OPTIONS = ("road", "speed")
+__all__ = [
+    "SuspensionEnv",
+    "INFO_KEYS",
+    "info_indices",
+    "RESET_OPTIONS",  # re-exported from .episode
+    "FAILURE_TRAVEL_FACTOR",
+    "FAILURE_ACC_MPS2",
+]
 INFO_KEYS = (
     "body_disp_m",
     "body_acc_mps2",
@@ -35,8 +51,13 @@ INFO_KEYS = (
     "actuator_force_n",
     "road_height_m",
 )
-FAILURE_TRAVEL_FACTOR = 3.0  # travel beyond this many travel limits counts as divergence
-FAILURE_ACC_MPS2 = 1e4  # [m/s^2] a body acceleration beyond ~1000 g counts as divergence
+
+
+def info_indices(keys: tuple[str, ...]) -> list[int]:
+    """Columns of the step kernel's ``info`` rows holding the info ``keys``."""
+    where = {name: INFO_OFFSET + j for j, name in enumerate(OUTPUTS)}
+    where["road_height_m"] = N_INFO - 1
+    return [where[key] for key in keys]
 
 
 class SuspensionEnv(gym.Env):
@@ -102,9 +123,17 @@ class SuspensionEnv(gym.Env):
         n_obs = len(self.observation_names)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
-        self._scales = np.array([s for _, s in self._channels])
         self.params = self.nominal_params
-        self._episode: dict[str, Any] | None = None
+        self._batch = EpisodeBatch(self, 1)
+        self._kernel_args = self._batch.kernel_args
+        # this env's rows of the kernel's arrays (views), bound once for a lean step()
+        self._actions, self._ints_row = self._batch.actions, self._batch.ints[0]
+        self._info_row, self._obs_row = self._batch.info[0], self._batch.obs[0]
+        self._info_keys = INFO_KEYS + self.info_extra
+        self._pick_info = operator.itemgetter(*info_indices(self._info_keys))
+        self._noisy = bool(self.sensor_noise) and observation == "sensors"
+        self._active = False  # an episode is running (reset done, no failure since)
+        self._last_obs = np.zeros(n_obs, np.float32)
 
     # ------------------------------------------------------------------ configuration
     @classmethod
@@ -152,155 +181,108 @@ class SuspensionEnv(gym.Env):
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        options = dict(options or {})
-        reject_unknown("reset option", options, RESET_OPTIONS)
-        road = options.get("road", self.road)
-        self._check_road(road, "options['road']")
-        lo, hi = self._check_speed(options.get("speed", self.speed), "options['speed']")
-        rng = self.np_random
-        speed = float(rng.uniform(lo, hi)) if hi > lo else lo
-        scaled = {k: getattr(self.nominal_params, k) * rng.uniform(*r) for k, r in self.randomize.items()}
-        self.params = self.nominal_params.replace(**scaled) if scaled else self.nominal_params
-
-        integ = self.integrator
-        n_steps = self.max_steps
-        if np.isfinite(road.length_m):
-            n_steps = min(n_steps, int(road.length_m / (speed * integ.dt)) - self.preview)
-            if n_steps < 1:
-                raise ValueError(
-                    f"road is too short: {road.length_m} m at {speed} m/s gives no control step"
-                )
-        if hasattr(road, "sample"):
-            road = road.sample(rng, (n_steps + self.preview) * speed * integ.dt)
-        n_points = sim.road_grid_points(integ, n_steps, self.preview)
-        x_m = np.arange(n_points) * (0.5 * speed * integ.h)
-        z, slope = road.realize(x_m, speed, rng, 2.0 * integ.h)
-        self._episode = {
-            "road": road,
-            "speed": speed,
-            "n_steps": n_steps,
-            "road_z": np.asarray(z - z[0], dtype=float),
-            "road_zd": speed * np.asarray(slope, dtype=float),
-        }
-        self._k = 0
-        self._x = np.concatenate([self.model.equilibrium(self.params), [0.0]])
-        self._buffer = np.zeros(self.actuator.delay_steps)
-        out = self._outputs(self._x, 0)
-        info = self._info(out)
-        info["road"] = road
-        info["speed_mps"] = speed
-        return self._observation(out), info
+        batch = self._batch
+        batch.start(0, self.np_random, options)
+        self.params = batch.params[0]
+        step_serial(*self._kernel_args)
+        batch.mode[0] = STEP
+        self._active = True
+        info = self._info(self._info_row.tolist())
+        info["road"] = batch.roads[0]
+        info["speed_mps"] = float(batch.speeds[0])
+        return self._observation(), info
 
     def step(self, action):
-        if self._episode is None:
+        if not self._active:
             raise RuntimeError("call reset() before step()")
-        a = self._check_action(action)
-        command = a * self.actuator.force_limit_n
-        if self.actuator.delay_steps:
-            command, self._buffer = self._buffer[0], np.append(self._buffer[1:], a)
-            command *= self.actuator.force_limit_n
-        ep, k, pps = self._episode, self._k, self.integrator.points_per_step
-        seg = slice(k * pps, (k + 1) * pps + 1)
-        x_new = sim.step(
-            self.model, self.params, self.actuator, self.integrator, self._x, command,
-            ep["road_z"][seg], ep["road_zd"][seg],
-        )  # fmt: skip
-        ok = np.all(np.isfinite(x_new)) and np.all(self.model.valid_state(x_new[:-1], self.params))
-        out = self._outputs(x_new, k + 1) if ok else None
-        failure = self._failure(out)
-        self._k = k + 1
-        truncated = self._k >= ep["n_steps"]
-        if failure:
-            self._episode = None  # the episode is over: step() now needs reset()
-            info = {"failure": failure, "reward_terms": {"failure": -self.weights.failure}}
-            obs = self._last_obs
-            return obs, -self.weights.failure, True, truncated, info
-        self._x = x_new
-        terms = reward_terms(
-            self.weights, out["body_acc_mps2"], out["dynamic_tyre_load_n"], out["camber_deg"],
-            out["suspension_travel_m"], a, out["bump_stop_penetration_m"],
-            self.params.static_tyre_load_n, self.params.travel_limit_m,
-        )  # fmt: skip
-        info = self._info(out)
-        info["reward_terms"] = {name: -float(v) for name, v in terms.items()}
-        reward = float(sum(info["reward_terms"].values()))
-        return self._observation(out), reward, False, truncated, info
+        self._actions[0] = self._check_action(action)
+        step_serial(*self._kernel_args)
+        counts = self._ints_row.tolist()
+        truncated = bool(counts[I_TRUNCATED])
+        if counts[I_FAILURE] == PAST_END:
+            raise RuntimeError("the episode is over (truncated): call reset() before step()")
+        if counts[I_FAILURE]:
+            self._active = False  # the episode is over: step() now needs reset()
+            penalty = -self.weights.failure
+            info = {"failure": self._batch.failure_reason(0), "reward_terms": {"failure": penalty}}
+            return self._last_obs, penalty, True, truncated, info
+        values = self._info_row.tolist()
+        info = self._info(values)
+        info["reward_terms"] = dict(zip(TERMS, values[1:INFO_OFFSET], strict=True))
+        return self._observation(), values[0], False, truncated, info
 
-    def _check_action(self, action) -> float:
-        a = np.asarray(action, dtype=float)
-        if a.size != 1:
-            raise ValueError(f"action must have shape (1,), got shape {a.shape}")
-        value = float(a.reshape(-1)[0])
-        if not np.isfinite(value):
+    @staticmethod
+    def _check_action(action) -> float:
+        """The action as a float clipped to [-1, 1]; `ValueError` on a bad shape or NaN/inf."""
+        try:
+            value = float(action.item())  # numpy arrays (and scalars) of size 1
+        except (AttributeError, ValueError, TypeError):
+            a = np.asarray(action, dtype=float)
+            if a.size != 1:
+                raise ValueError(f"action must have shape (1,), got shape {a.shape}") from None
+            value = float(a.reshape(-1)[0])
+        if not math.isfinite(value):
             raise ValueError(f"action must be finite, got {value!r}")
         return min(max(value, -1.0), 1.0)
 
-    def _outputs(self, x, k: int) -> dict:
-        ep, i = self._episode, k * self.integrator.points_per_step
-        z, zd = ep["road_z"][i], ep["road_zd"][i]
-        q = x[:-1]
-        force = applied_force(
-            x[-1], self.model.strut_rate(q, self.params), self.actuator.mode == "semi_active"
-        )
-        out = self.model.outputs(q, force, z, zd, self.params)
-        out["actuator_force_n"] = force
-        out["road_height_m"] = z
-        out["_grid_index"] = i
-        return out
+    def _info(self, values: list[float]) -> dict[str, Any]:
+        """Info dict from a kernel ``info`` row (as a list)."""
+        return dict(zip(self._info_keys, self._pick_info(values), strict=True))
 
-    def _failure(self, out) -> str:
-        if out is None:
-            return "non-finite state, or state outside the model's valid range"
-        if not all(np.all(np.isfinite(out[key])) for key in INFO_KEYS):
-            return "non-finite output"
-        limit = FAILURE_TRAVEL_FACTOR * self.params.travel_limit_m
-        if np.any(np.abs(out["suspension_travel_m"]) > limit):
-            return f"suspension travel beyond {limit:g} m"
-        if np.any(np.abs(out["body_acc_mps2"]) > FAILURE_ACC_MPS2):
-            return f"body acceleration beyond {FAILURE_ACC_MPS2:g} m/s^2"
-        return ""
-
-    def _observation(self, out) -> np.ndarray:
-        values = [out[name] for name, _ in self._channels]
-        obs = np.asarray(values, dtype=float) / self._scales
-        if self.sensor_noise and self.observation_mode == "sensors":
-            obs = obs + self.sensor_noise * self.np_random.standard_normal(obs.shape)
-        parts = [obs, self._buffer]
-        if self.preview:
-            pps, i = self.integrator.points_per_step, out["_grid_index"]
-            ahead = self._episode["road_z"][i + pps : i + (self.preview + 1) * pps : pps]
-            parts.append((ahead - out["road_height_m"]) / PREVIEW_SCALE_M)
-        self._last_obs = np.concatenate(parts).astype(np.float32)
+    def _observation(self) -> np.ndarray:
+        """The observation the last kernel call wrote, plus sensor noise, as float32."""
+        obs = self._obs_row
+        if self._noisy:
+            n_ch = len(self._channels)
+            obs[:n_ch] += self.sensor_noise * self.np_random.standard_normal(n_ch)
+        self._last_obs = obs.astype(np.float32)
         return self._last_obs
 
-    def _info(self, out) -> dict:
-        keys = INFO_KEYS + self.info_extra
-        return {key: float(out[key]) for key in keys}
+    def _outputs(self, x, k: int) -> dict:
+        """Every output (``kernel_support.OUTPUTS``) and the road height of full state ``x`` at
+        control step ``k`` of the current episode (the kernel's values, for tests and tools)."""
+        i = k * self.integrator.points_per_step
+        z, zd = float(self._batch.road_z[0, i]), float(self._batch.road_zd[0, i])
+        semi = self.actuator.mode == "semi_active"
+        x = np.asarray(x, dtype=float)
+        rows = evaluate_rows(self.model.MODEL_ID, self.params.packed, x[:-1], x[-1], z, zd, semi)
+        out = {name: float(rows[4 + j]) for j, name in enumerate(OUTPUTS)}
+        out["road_height_m"] = z
+        return out
+
+    @property
+    def _k(self) -> int:
+        """Control steps taken in the current episode."""
+        return int(self._batch.counters[0, 0])
 
     # ------------------------------------------------------------------ state access
     def get_state(self) -> dict[str, Any]:
         """Copy of the simulation state within the current episode (for MPC, search, tests)."""
-        if self._episode is None:
+        if not self._active:
             raise RuntimeError("call reset() before get_state()")
-        return {"x": self._x.copy(), "delay_buffer": self._buffer.copy(), "step": self._k}
+        state = self._batch.state[0]
+        return {"x": state[:5].copy(), "delay_buffer": state[5:].copy(), "step": self._k}
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         """Restore a state from :meth:`get_state` (same episode: the road is kept)."""
-        if self._episode is None:
+        if not self._active:
             raise RuntimeError("call reset() before set_state()")
         reject_unknown("state key", state, ("x", "delay_buffer", "step"))
+        row, counters = self._batch.state[0], self._batch.counters[0]
         x = np.asarray(state["x"], dtype=float)
-        if x.shape != self._x.shape or not np.all(np.isfinite(x)):
-            raise ValueError(f"state['x'] must be finite with shape {self._x.shape}")
+        if x.shape != (5,) or not np.all(np.isfinite(x)):
+            raise ValueError("state['x'] must be finite with shape (5,)")
         buf = np.asarray(state["delay_buffer"], dtype=float)
-        if buf.shape != self._buffer.shape:
-            raise ValueError(f"state['delay_buffer'] must have shape {self._buffer.shape}")
+        if buf.shape != row[5:].shape:
+            raise ValueError(f"state['delay_buffer'] must have shape {row[5:].shape}")
         step = int(state["step"])
-        check_range("state['step']", step, 0, self._episode["n_steps"] - 1)
-        self._x, self._buffer, self._k = x.copy(), buf.copy(), step
+        check_range("state['step']", step, 0, int(counters[1]) - 1)
+        row[:5], row[5:], counters[0] = x, buf, step
 
     def linear_model(self) -> LinearModel:
         """Linearisation of exactly what is simulated (see :class:`LinearModel`)."""
+        from .linear_model import build_linear_model  # scipy only when asked for (import time)
+
         return build_linear_model(
             self.model, self.params, self.actuator, self.integrator, self.weights,
             self._channels, self.has_camber,

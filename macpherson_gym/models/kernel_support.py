@@ -26,9 +26,11 @@ __all__ = [
     "jit",
     "guard_cache",
     "broadcast_rows",
+    "stack_params",
     "relu",
     "past_limits",
     "semi_active_force",
+    "semi_active_rows",
     "write_row",
     "G",
     "KERNEL_FILES",
@@ -55,28 +57,30 @@ COMMON_PARAMS = (
     "kt",  # [N/m]
     "ct",  # [N s/m]
 )
-P_TRAVEL_LIMIT, P_STATIC_LOAD, P_STATIC_DEFLECTION, P_BUMP_STIFFNESS, P_MS, P_MU, P_KT, P_CT = range(8)
+P_TRAVEL_LIMIT, P_STATIC_LOAD, P_STATIC_DEFLECTION, P_BUMP_STIFFNESS, P_MS, P_MU, P_KT, P_CT = (
+    range(8)
+)
 
 #: Layout of the kernels' output rows: the models' ``OUTPUT_NAMES`` first, then the extras.
 OUTPUTS = (
-    "body_disp_m",
-    "body_vel_mps",
-    "body_acc_mps2",
-    "wheel_disp_m",
-    "wheel_vel_mps",
-    "suspension_travel_m",
-    "travel_rate_mps",
-    "tyre_deflection_m",
-    "dynamic_tyre_load_n",
-    "camber_deg",
-    "track_change_m",
-    "tyre_force_n",
-    "bump_stop_force_n",
-    "bump_stop_penetration_m",
-    "lateral_tyre_force_n",
-    "strut_length_change_m",
+    "body_disp_m",  # body displacement from the static equilibrium, z up
+    "body_vel_mps",  # body vertical velocity
+    "body_acc_mps2",  # body inertial vertical acceleration (gravity excluded)
+    "wheel_disp_m",  # wheel (centre) displacement from the static equilibrium
+    "wheel_vel_mps",  # wheel (centre) vertical velocity
+    "suspension_travel_m",  # wheel centre relative to the body, jounce positive
+    "travel_rate_mps",  # its rate
+    "tyre_deflection_m",  # change of tyre compression from the static one
+    "dynamic_tyre_load_n",  # kt x tyre_deflection_m (the spring part)
+    "camber_deg",  # camber change, SAE sign (0 for the quarter car)
+    "track_change_m",  # lateral contact-point displacement, outboard (0 for the quarter car)
+    "tyre_force_n",  # total vertical tyre force (unilateral)
+    "bump_stop_force_n",  # bump-stop force
+    "bump_stop_penetration_m",  # travel past the limits, signed
+    "lateral_tyre_force_n",  # lateral tyre force on the wheel, outboard (McPherson)
+    "strut_length_change_m",  # extension positive (McPherson)
     "actuator_force_n",  # force acting on the car (after the semi-active rule) [N]
-    "strut_rate_mps",
+    "strut_rate_mps",  # strut extension rate
 )
 N_LINEAR_OUTPUTS = 11  # the first entries, rows of the linearisations' C and D
 (O_BODY_DISP, O_BODY_VEL, O_BODY_ACC, O_WHEEL_DISP, O_WHEEL_VEL, O_TRAVEL, O_TRAVEL_RATE,
@@ -85,34 +89,59 @@ N_LINEAR_OUTPUTS = 11  # the first entries, rows of the linearisations' C and D
  ) = range(len(OUTPUTS))  # fmt: skip
 
 
-def jit(function):
-    """Compile ``function`` lazily with numba (nopython, cached, numpy error model)."""
-    return numba.njit(cache=True, error_model="numpy")(function)
+def jit(function=None, *, inline: bool = False):
+    """Compile ``function`` lazily with numba (nopython, cached, numpy error model).
+
+    ``inline=True`` inlines it into its callers at numba's IR level (``inline="always"``), which
+    lets the optimiser drop what a caller does not use and avoids the call overhead; use it for
+    the small functions of the hot paths.
+    """
+    options = {"cache": True, "error_model": "numpy", "inline": "always" if inline else "never"}
+    if function is None:
+        return lambda f: numba.njit(**options)(f)
+    return numba.njit(**options)(function)
 
 
-@jit
+def stack_params(values) -> np.ndarray:
+    """Packed parameter vector from parameter values (floats or broadcastable arrays).
+
+    Returns an array of shape ``(..., len(values))``, the values broadcast to one batch shape.
+    """
+    values = [np.asarray(v, dtype=float) for v in values]
+    shape = np.broadcast_shapes(*(v.shape for v in values))
+    return np.stack([np.broadcast_to(v, shape) for v in values], axis=-1)
+
+
+@jit(inline=True)
 def relu(value):
     """``max(value, 0)`` with numpy's NaN propagation."""
     return 0.0 if value <= 0.0 else value
 
 
-@jit
+@jit(inline=True)
 def past_limits(travel_m, limit_m):
     """Signed travel beyond ``±limit_m`` [m] (zero inside)."""
     return relu(travel_m - limit_m) - relu(-limit_m - travel_m)
 
 
-@jit
+@jit(inline=True)
 def semi_active_force(force_n, strut_rate_mps):
-    """Force a controllable damper gives [N]: ``force_n`` while it opposes the strut rate, else 0."""
+    """Force a controllable damper gives [N]: ``force_n`` while it opposes the strut rate, or 0."""
     return force_n if force_n * strut_rate_mps <= 0.0 else 0.0
 
 
 @jit
-def write_row(out, values):
-    """Write a tuple of floats into the 1-D array ``out``."""
-    for i, value in enumerate(values):
-        out[i] = value
+def semi_active_rows(force_n, strut_rate_mps, out):
+    """:func:`semi_active_force` over 1-D arrays, into ``out``."""
+    for i in range(force_n.shape[0]):
+        out[i] = semi_active_force(force_n[i], strut_rate_mps[i])
+
+
+@jit
+def write_row(out, row, start, values):
+    """Write a tuple of floats into ``out[row, start:]`` (2-D indexing: no array view made)."""
+    for j, value in enumerate(values):
+        out[row, start + j] = value
 
 
 def guard_cache() -> bool:
@@ -136,36 +165,35 @@ def guard_cache() -> bool:
     return True
 
 
-def broadcast_rows(state, scalars, packed: np.ndarray):
-    """Broadcast a numpy-API call to one batch shape and flatten it to rows.
+def broadcast_rows(arrays, vector: tuple[bool, ...]):
+    """Broadcast the arguments of a numpy-API call to one batch shape and flatten them to rows.
 
     Parameters
     ----------
-    state : array_like, shape (..., n)
-        Model states.
-    scalars : sequence of array_like, each shape (...)
-        Per-element inputs (force [N], road height [m], road rate [m/s], ...).
-    packed : ndarray, shape (..., n_params)
-        Packed parameters (one row per element, or one row for all).
+    arrays : sequence of array_like
+        Arguments: per-element vectors of shape (..., n) (states, packed parameters, road
+        segments) and per-element scalars of shape (...) (force [N], road height [m], ...).
+    vector : tuple of bool
+        Which arguments are vectors (their last axis is not broadcast).
 
     Returns
     -------
     shape : tuple
         The broadcast batch shape.
-    state_rows : ndarray, shape (m, n)
-    scalar_rows : ndarray, shape (len(scalars), m)
-    packed_rows : ndarray, shape (m, n_params)
+    rows : list of ndarray
+        C-contiguous, writable float64 arrays of shape (m, n) for vectors and (m,) for scalars,
+        ``m = prod(shape)`` (writable, so that the compiled loops see one array type).
     """
-    state = np.asarray(state, dtype=float)
-    scalars = [np.asarray(s, dtype=float) for s in scalars]
-    shape = np.broadcast_shapes(state.shape[:-1], packed.shape[:-1], *(s.shape for s in scalars))
+    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    shape = np.broadcast_shapes(
+        *(a.shape[:-1] if v else a.shape for a, v in zip(arrays, vector, strict=True))
+    )
     m = int(np.prod(shape, dtype=np.int64))
-    state_rows = np.ascontiguousarray(np.broadcast_to(state, shape + state.shape[-1:]).reshape(m, -1))
-    scalar_rows = np.empty((len(scalars), m))
-    for row, value in zip(scalar_rows, scalars):
-        row[:] = np.broadcast_to(value, shape).reshape(m)
-    packed_rows = np.ascontiguousarray(np.broadcast_to(packed, shape + packed.shape[-1:]).reshape(m, -1))
-    return shape, state_rows, scalar_rows, packed_rows
+    rows = [
+        np.require(np.broadcast_to(a, shape + a.shape[-1:] if v else shape), requirements="CW")
+        for a, v in zip(arrays, vector, strict=True)
+    ]
+    return shape, [r.reshape((m, -1) if v else (m,)) for r, v in zip(rows, vector, strict=True)]
 
 
 guard_cache()

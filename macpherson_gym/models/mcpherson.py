@@ -52,15 +52,15 @@ Examples
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
+from .kernel_support import O_STRUT_RATE, OUTPUTS, G  # noqa: F401 (G re-exported)
 from .linear import modes_from_state_matrix
-from .mcpherson_kinematics import LinkagePose, arm_angle_from_travel, linkage_pose
+from .mcpherson_kinematics import arm_angle_from_travel, linkage_pose
 from .mcpherson_linear import linearize
 from .mcpherson_params import PRESETS, McPhersonParams, preset
-from .quarter_car import OUTPUT_NAMES, G
+from .model_kernel import MCPHERSON, evaluate_rows
+from .quarter_car import OUTPUT_NAMES
 
 __all__ = [
     "McPhersonParams",
@@ -79,67 +79,23 @@ __all__ = [
     "kinematics",
 ]
 
+MODEL_ID = MCPHERSON  # selects this model in the compiled kernels
 STATE_NAMES = ("z_s", "theta", "v_s", "omega")
 #: Direction in position coordinates of a rigid vertical shift of the whole car.
 VERTICAL_SHIFT = np.array([1.0, 0.0])
+#: Keys of :func:`outputs`.
+OUTPUT_KEYS = OUTPUT_NAMES + (
+    "tyre_force_n",
+    "lateral_tyre_force_n",
+    "bump_stop_force_n",
+    "bump_stop_penetration_m",
+    "strut_length_change_m",
+)
 
 
-class _Terms(NamedTuple):
-    """Intermediate quantities of one evaluation, shared by derivatives and outputs."""
-
-    pose: LinkagePose
-    travel: np.ndarray  # [m]
-    travel_rate: np.ndarray  # [m/s]
-    strut_rate: np.ndarray  # [m/s]
-    penetration: np.ndarray  # [m] tyre penetration below the road (static deflection at rest)
-    tyre: np.ndarray  # [N] vertical tyre force on the wheel, up
-    lateral: np.ndarray  # [N] lateral tyre force on the wheel, outboard
-    bump_over: np.ndarray  # [m] travel beyond the limits, signed
-    bump_stop: np.ndarray  # [N] bump-stop force, positive pushing towards rebound
-    acc_s: np.ndarray  # [m/s^2]
-    acc_theta: np.ndarray  # [rad/s^2]
-
-
-def _evaluate(state, force_n, road_z_m, road_zdot_mps, p: McPhersonParams) -> _Terms:
-    z_s, theta, v_s, omega = (state[..., i] for i in range(4))
-    pose = linkage_pose(theta, p.linkage)
-    design = p.design_pose
-    c, t = pose.centre, pose.contact
-    travel = c.z - design.centre.z
-    travel_rate = c.dz * omega
-    s_rate = pose.dstrut * omega
-    strut = p.strut_preload_n - p.ks * (pose.strut - design.strut) - p.cs * s_rate + force_n
-    bump_over = np.maximum(travel - p.travel_limit_m, 0.0) + np.minimum(
-        travel + p.travel_limit_m, 0.0
-    )
-    bump_stop = p.bump_stop_stiffness * bump_over
-    penetration = p.static_tyre_deflection_m + road_z_m - z_s - (t.z - design.contact.z)
-    penetration_rate = road_zdot_mps - v_s - t.dz * omega
-    contact = penetration > 0.0
-    tyre = np.where(contact, np.maximum(p.kt * penetration + p.ct * penetration_rate, 0.0), 0.0)
-    lateral = np.where(contact, -p.kl * (t.y - design.contact.y) - p.cl * t.dy * omega, 0.0)
-    omega2 = omega * omega
-    rhs_s = tyre - (p.ms + p.mu) * G - p.mu * c.ddz * omega2
-    rhs_theta = (
-        strut * pose.dstrut - (p.mu * G + bump_stop) * c.dz + tyre * t.dz + lateral * t.dy
-    ) - (p.mu * (c.dy * c.ddy + c.dz * c.ddz) + p.Iu * pose.dphi * pose.ddphi) * omega2
-    m11 = p.ms + p.mu
-    m12 = p.mu * c.dz
-    m22 = p.mu * (c.dy * c.dy + c.dz * c.dz) + p.Iu * pose.dphi * pose.dphi
-    det = m11 * m22 - m12 * m12
-    return _Terms(
-        pose=pose,
-        travel=travel,
-        travel_rate=travel_rate,
-        strut_rate=s_rate,
-        penetration=penetration,
-        tyre=tyre,
-        lateral=lateral,
-        bump_over=bump_over,
-        bump_stop=bump_stop,
-        acc_s=(m22 * rhs_s - m12 * rhs_theta) / det,
-        acc_theta=(m11 * rhs_theta - m12 * rhs_s) / det,
-    )
+def _rows(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams) -> np.ndarray:
+    """Derivatives, output row and validity from the compiled kernel (``model_kernel``)."""
+    return evaluate_rows(MCPHERSON, params.packed, state, force_n, road_z_m, road_zdot_mps)
 
 
 def derivatives(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams):
@@ -159,13 +115,12 @@ def derivatives(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams
     -------
     ndarray, shape (..., 4)
     """
-    terms = _evaluate(state, force_n, road_z_m, road_zdot_mps, params)
-    return np.stack([state[..., 2], state[..., 3], terms.acc_s, terms.acc_theta], axis=-1)
+    return np.ascontiguousarray(_rows(state, force_n, road_z_m, road_zdot_mps, params)[..., :4])
 
 
 def strut_rate(state, params: McPhersonParams):
     """Rate of strut extension [m/s], shape (...)."""
-    return linkage_pose(state[..., 1], params.linkage).dstrut * state[..., 3]
+    return _rows(state, 0.0, 0.0, 0.0, params)[..., 4 + O_STRUT_RATE]
 
 
 def outputs(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams) -> dict:
@@ -176,34 +131,13 @@ def outputs(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams) ->
     pushing towards rebound) and ``bump_stop_penetration_m`` (travel past the limit, signed), and
     ``strut_length_change_m`` (positive in extension). Arguments as for :func:`derivatives`.
     """
-    terms = _evaluate(state, force_n, road_z_m, road_zdot_mps, params)
-    pose, design = terms.pose, params.design_pose
-    tyre_deflection = terms.penetration - params.static_tyre_deflection_m
-    return {
-        "body_disp_m": state[..., 0],
-        "body_vel_mps": state[..., 2],
-        "body_acc_mps2": terms.acc_s,
-        "wheel_disp_m": state[..., 0] + terms.travel,
-        "wheel_vel_mps": state[..., 2] + terms.travel_rate,
-        "suspension_travel_m": terms.travel,
-        "travel_rate_mps": terms.travel_rate,
-        "tyre_deflection_m": tyre_deflection,
-        "dynamic_tyre_load_n": params.kt * tyre_deflection,
-        "camber_deg": 0.0 - np.degrees(pose.phi),
-        "track_change_m": pose.contact.y - design.contact.y,
-        "tyre_force_n": terms.tyre,
-        "lateral_tyre_force_n": terms.lateral,
-        "bump_stop_force_n": terms.bump_stop,
-        "bump_stop_penetration_m": terms.bump_over,
-        "strut_length_change_m": pose.strut - design.strut,
-    }
+    rows = _rows(state, force_n, road_z_m, road_zdot_mps, params)
+    return {key: rows[..., 4 + OUTPUTS.index(key)] for key in OUTPUT_KEYS}
 
 
 def valid_state(state, params: McPhersonParams):
     """True where the arm angle lies inside the linkage's valid (unfolded) range, shape (...)."""
-    low, high = params.arm_angle_range_rad
-    theta = state[..., 1]
-    return (theta > low) & (theta < high)
+    return _rows(state, 0.0, 0.0, 0.0, params)[..., -1] > 0.5
 
 
 def equilibrium(params: McPhersonParams | None = None) -> np.ndarray:

@@ -13,7 +13,6 @@ import numpy as np
 
 from .kernel_support import (
     COMMON_PARAMS,
-    G,
     P_BUMP_STIFFNESS,
     P_CT,
     P_KT,
@@ -21,19 +20,22 @@ from .kernel_support import (
     P_MU,
     P_STATIC_DEFLECTION,
     P_TRAVEL_LIMIT,
+    G,
     jit,
     past_limits,
     relu,
     semi_active_force,
+    stack_params,
     write_row,
 )
 
-__all__ = ["LINKAGE", "PARAMS", "POSE", "pack", "pose", "evaluate"]
+__all__ = ["LINKAGE", "PARAMS", "POSE", "pack", "pose", "evaluate", "outputs", "valid"]
 
 #: Fields of ``mcpherson_kinematics.Linkage`` in the order :func:`pose` reads them.
 LINKAGE = ("q_y", "q_z", "m_y", "m_z", "arm_length", "arm_angle0", "axis0_y", "axis0_z",
            "axis_length0", "c_off_y", "c_off_z", "t_off_y", "t_off_z")  # fmt: skip
-#: Entries of the tuple returned by :func:`pose` (``LinkagePose`` flattened).
+#: Entries of the rows of ``model_kernel.pose_rows`` (``LinkagePose`` flattened); :func:`pose`
+#: returns the same with ``(cos phi, sin phi)`` in place of ``phi``.
 POSE = ("phi", "dphi", "ddphi", "strut", "dstrut", "ddstrut",
         "c_y", "c_z", "c_dy", "c_dz", "c_ddy", "c_ddz",
         "t_y", "t_z", "t_dy", "t_dz", "t_ddy", "t_ddz")  # fmt: skip
@@ -60,17 +62,12 @@ def pack(params) -> np.ndarray:
         "arm_angle_low": low,
         "arm_angle_high": high,
     }
-    values = [
-        np.asarray(
-            derived[n] if n in derived else getattr(lk if n in LINKAGE else params, n), dtype=float
-        )
-        for n in PARAMS
-    ]
-    shape = np.broadcast_shapes(*(v.shape for v in values))
-    return np.stack([np.broadcast_to(v, shape) for v in values], axis=-1)
+    return stack_params(
+        [derived[n] if n in derived else getattr(lk if n in LINKAGE else params, n) for n in PARAMS]
+    )
 
 
-@jit
+@jit(inline=True)
 def _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, off_y, off_z):
     """Point ``P + Rot(phi) w`` of the wheel assembly and its theta derivatives."""
     rw_y = cos_phi * off_y - sin_phi * off_z
@@ -86,13 +83,14 @@ def _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, off_y, off_
     )
 
 
-@jit
+@jit(inline=True)
 def pose(theta, lk):
     """Closed-form pose at arm angle ``theta`` [rad]; ``lk`` holds :data:`LINKAGE` (1-D).
 
-    Returns the tuple :data:`POSE`: rotation phi [rad] with its first two theta derivatives,
-    strut length change [m] with its derivatives, then wheel centre C and contact point T
-    (y, z, dy, dz, ddy, ddz) in the chassis frame [m, m/rad, m/rad^2].
+    Returns ``(cos phi, sin phi)`` of the assembly's rotation phi, then as :data:`POSE`: phi's
+    first two theta derivatives [rad/rad, rad/rad^2], strut length change [m] with its
+    derivatives, then wheel centre C and contact point T (y, z, dy, dz, ddy, ddz) in the chassis
+    frame [m, m/rad, m/rad^2]. (phi itself, an ``atan2``, only where an output needs it.)
     """
     angle = lk[5] + theta
     arm_y = lk[4] * math.cos(angle)
@@ -112,14 +110,12 @@ def pose(theta, lk):
     ddphi = d_cross_ddp / r2 - 2.0 * d_cross_dp * d_dot_dp / (r2 * r2)
     dstrut = d_dot_dp / r
     ddstrut = (dp_y * dp_y + dp_z * dp_z + d_y * ddp_y + d_z * ddp_z - dstrut * dstrut) / r
-    rot = (cos_phi, sin_phi, dphi, ddphi)
-    c = _body_point(p_y, p_z, dp_y, dp_z, *rot, lk[9], lk[10])
-    t = _body_point(p_y, p_z, dp_y, dp_z, *rot, lk[11], lk[12])
-    phi = math.atan2(sin_phi, cos_phi)
-    return (phi, dphi, ddphi, r - lk[8], dstrut, ddstrut) + c + t
+    c = _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, lk[9], lk[10])
+    t = _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, lk[11], lk[12])
+    return (cos_phi, sin_phi, dphi, ddphi, r - lk[8], dstrut, ddstrut) + c + t
 
 
-@jit
+@jit(inline=True)
 def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps):
     """Forces and accelerations at one state (Lagrange's equations, see :mod:`.mcpherson`).
 
@@ -144,11 +140,11 @@ def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdo
         the :func:`pose` tuple].
     """
     ps = pose(theta, p[P_LINKAGE:])
-    dphi, ddphi, strut_change, dstrut = ps[1], ps[2], ps[3], ps[4]
-    c_dy, c_dz, c_ddy, c_ddz = ps[8], ps[9], ps[10], ps[11]
-    t_y, t_z, t_dy, t_dz = ps[12], ps[13], ps[14], ps[15]
+    dphi, ddphi, strut_change, dstrut = ps[2], ps[3], ps[4], ps[5]
+    c_dy, c_dz, c_ddy, c_ddz = ps[9], ps[10], ps[11], ps[12]
+    t_y, t_z, t_dy, t_dz = ps[13], ps[14], ps[15], ps[16]
     ms, mu, iu = p[P_MS], p[P_MU], p[P_IU]
-    travel = ps[7] - p[P_C0Z]
+    travel = ps[8] - p[P_C0Z]
     travel_rate = c_dz * omega
     s_rate = dstrut * omega
     applied = semi_active_force(force_n, s_rate) if semi_active else force_n
@@ -163,9 +159,9 @@ def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdo
         lateral = -p[P_KL] * (t_y - p[P_T0Y]) - p[P_CL] * t_dy * omega
     omega2 = omega * omega
     rhs_s = tyre - (ms + mu) * G - mu * c_ddz * omega2
-    rhs_theta = (
-        strut * dstrut - (mu * G + bump_stop) * c_dz + tyre * t_dz + lateral * t_dy
-    ) - (mu * (c_dy * c_ddy + c_dz * c_ddz) + iu * dphi * ddphi) * omega2
+    rhs_theta = (strut * dstrut - (mu * G + bump_stop) * c_dz + tyre * t_dz + lateral * t_dy) - (
+        mu * (c_dy * c_ddy + c_dz * c_ddz) + iu * dphi * ddphi
+    ) * omega2
     m11 = ms + mu
     m12 = mu * c_dz
     m22 = mu * (c_dy * c_dy + c_dz * c_dz) + iu * dphi * dphi
@@ -176,29 +172,23 @@ def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdo
             bump_over, bump_stop, ps)  # fmt: skip
 
 
-@jit
-def accelerations(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps):
-    """``(acc_s, acc_theta)`` [m/s^2, rad/s^2] (arguments as :func:`evaluate`)."""
-    r = evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps)
-    return r[0], r[1]
-
-
-@jit
-def outputs(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps, out):
-    """Write the output row (layout ``kernel_support.OUTPUTS``) into ``out``."""
+@jit(inline=True)
+def outputs(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps, out, row,
+            start):  # fmt: skip
+    """Write the output row (layout ``kernel_support.OUTPUTS``) into ``out[row, start:]``."""
     acc_s, _, applied, s_rate, travel, travel_rate, penetration, tyre, lateral, over, bump, ps = (
         evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps)
     )
     tyre_deflection = penetration - p[P_STATIC_DEFLECTION]
     values = (
         z_s, v_s, acc_s, z_s + travel, v_s + travel_rate, travel, travel_rate, tyre_deflection,
-        p[P_KT] * tyre_deflection, 0.0 - ps[0] * (180.0 / math.pi), ps[12] - p[P_T0Y], tyre,
-        bump, over, lateral, ps[3] - p[P_S0], applied, s_rate,
+        p[P_KT] * tyre_deflection, 0.0 - math.atan2(ps[1], ps[0]) * (180.0 / math.pi),
+        ps[13] - p[P_T0Y], tyre, bump, over, lateral, ps[4] - p[P_S0], applied, s_rate,
     )  # fmt: skip
-    write_row(out, values)
+    write_row(out, row, start, values)
 
 
-@jit
+@jit(inline=True)
 def valid(p, theta):
     """True inside the linkage's valid (unfolded) arm-angle range."""
     return p[P_LOW] < theta < p[P_HIGH]

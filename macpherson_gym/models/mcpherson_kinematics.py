@@ -22,6 +22,9 @@ them for the Jacobians, the velocity-product terms and the linearisation): with 
 ``phi'' = d x P'' / |d|^2 - 2 (d x P') (d . P') / |d|^4``, ``X' = P' + phi' J Rot(phi) w`` and
 ``X'' = P'' + phi'' J Rot(phi) w - phi'^2 Rot(phi) w`` with ``J (y, z) = (-z, y)``.
 
+:func:`linkage_pose` evaluates these formulas with the compiled scalar kernel
+:func:`.mcpherson_kernel.pose`, the same code the dynamics runs.
+
 The inverse map, wheel travel -> ``theta``, leads (after clearing the square root) to a
 degree-six polynomial in ``tan(a / 2)``, which has no closed form in radicals in general; it is
 solved here by Newton's method on the exact closed-form residual, safeguarded by bisection inside
@@ -35,6 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .mcpherson_kernel import LINKAGE, POSE
+from .model_kernel import pose_rows
+
 __all__ = [
     "Linkage",
     "PointMotion",
@@ -46,6 +52,7 @@ __all__ = [
     "STRUT_LOWER_POINT_FRACTION",
 ]
 
+_MOTION = ("y", "z", "dy", "dz", "ddy", "ddz")
 #: Place of the strut's lower point N on the line from P to M (mcpherson-model.md section 2).
 STRUT_LOWER_POINT_FRACTION = 1.0 / 3.0
 
@@ -116,21 +123,6 @@ def build_linkage(q_y, q_z, p_y, p_z, c_y, c_z, m_y, m_z, wheel_radius) -> Linka
     )
 
 
-def _body_point(p, dp, ddp, cos_phi, sin_phi, dphi, ddphi, off_y, off_z) -> PointMotion:
-    """Point ``P + Rot(phi) w`` of the wheel assembly and its theta derivatives."""
-    rw_y = cos_phi * off_y - sin_phi * off_z
-    rw_z = sin_phi * off_y + cos_phi * off_z
-    dphi2 = dphi * dphi
-    return PointMotion(
-        y=p[0] + rw_y,
-        z=p[1] + rw_z,
-        dy=dp[0] - dphi * rw_z,
-        dz=dp[1] + dphi * rw_y,
-        ddy=ddp[0] - ddphi * rw_z - dphi2 * rw_y,
-        ddz=ddp[1] + ddphi * rw_y - dphi2 * rw_z,
-    )
-
-
 def linkage_pose(theta, lk: Linkage) -> LinkagePose:
     """Closed-form pose of the wheel assembly at arm rotation ``theta``.
 
@@ -147,35 +139,11 @@ def linkage_pose(theta, lk: Linkage) -> LinkagePose:
         Arrays of shape (...): rotation, strut length change, wheel centre and contact point in
         the chassis frame, each with its first and second derivative with respect to ``theta``.
     """
-    angle = lk.arm_angle0 + theta
-    arm_y = lk.arm_length * np.cos(angle)
-    arm_z = lk.arm_length * np.sin(angle)
-    p = (lk.q_y + arm_y, lk.q_z + arm_z)
-    dp = (-arm_z, arm_y)
-    ddp = (-arm_y, -arm_z)
-    d_y, d_z = p[0] - lk.m_y, p[1] - lk.m_z
-    r2 = d_y * d_y + d_z * d_z
-    r = np.sqrt(r2)
-    cos_phi = (lk.axis0_y * d_y + lk.axis0_z * d_z) / r
-    sin_phi = (lk.axis0_y * d_z - lk.axis0_z * d_y) / r
-    d_dot_dp = d_y * dp[0] + d_z * dp[1]
-    d_cross_dp = d_y * dp[1] - d_z * dp[0]
-    d_cross_ddp = d_y * ddp[1] - d_z * ddp[0]
-    dphi = d_cross_dp / r2
-    ddphi = d_cross_ddp / r2 - 2.0 * d_cross_dp * d_dot_dp / (r2 * r2)
-    dstrut = d_dot_dp / r
-    ddstrut = (dp[0] ** 2 + dp[1] ** 2 + d_y * ddp[0] + d_z * ddp[1] - dstrut**2) / r
-    rot = (cos_phi, sin_phi, dphi, ddphi)
-    return LinkagePose(
-        phi=np.arctan2(sin_phi, cos_phi),
-        dphi=dphi,
-        ddphi=ddphi,
-        strut=r - lk.axis_length0,
-        dstrut=dstrut,
-        ddstrut=ddstrut,
-        centre=_body_point(p, dp, ddp, *rot, lk.c_off_y, lk.c_off_z),
-        contact=_body_point(p, dp, ddp, *rot, lk.t_off_y, lk.t_off_z),
-    )
+    rows = pose_rows(theta, np.stack(np.broadcast_arrays(*(getattr(lk, n) for n in LINKAGE)), -1))
+    v = dict(zip(POSE, np.moveaxis(rows, -1, 0), strict=True))
+    points = (PointMotion(*(v[f"{pt}_{a}"] for a in _MOTION)) for pt in ("c", "t"))
+    rotation = (v["phi"], v["dphi"], v["ddphi"], v["strut"], v["dstrut"], v["ddstrut"])
+    return LinkagePose(*rotation, *points)
 
 
 def _admissible(theta, lk: Linkage) -> np.ndarray:

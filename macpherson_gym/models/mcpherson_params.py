@@ -9,6 +9,7 @@ from functools import cached_property
 import numpy as np
 
 from .._validation import check_range, reject_unknown
+from . import mcpherson_kernel
 from .mcpherson_kinematics import (
     STRUT_LOWER_POINT_FRACTION,
     Linkage,
@@ -164,6 +165,12 @@ class McPhersonParams:
     def strut_free_length_m(self) -> FloatArray:
         """Free length of the strut spring [m] that makes the design pose the equilibrium."""
         return self.design_strut_length_m + self.strut_preload_n / self.ks
+
+    @cached_property
+    def packed(self) -> np.ndarray:
+        """Parameters packed for the compiled kernels, shape (..., len(PARAMS)) (see
+        :mod:`.mcpherson_kernel`)."""
+        return mcpherson_kernel.pack(self)
 
     def replace(self, **changes: float) -> McPhersonParams:
         """Return a copy with some fields changed (validated again; unknown names raise)."""

@@ -8,6 +8,8 @@ both models and ``linkage_pose`` call the loops below, so every path runs the sa
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import mcpherson_kernel as mk
@@ -27,35 +29,42 @@ __all__ = [
 QUARTER_CAR, MCPHERSON = 0, 1
 
 
-@jit
+@jit(inline=True)
 def accelerations(model, p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps):
     """Accelerations ``(d q2/dt, d q3/dt)`` of model ``model`` at one state."""
     if model == QUARTER_CAR:
-        return qk.accelerations(p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps)
-    return mk.accelerations(p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps)
+        r = qk.evaluate(p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps)
+        return r[0], r[1]
+    m = mk.evaluate(p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps)
+    return m[0], m[1]
 
 
-@jit
-def outputs(model, p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps, out):
-    """Write the output row (layout ``kernel_support.OUTPUTS``) of one state into ``out``."""
+@jit(inline=True)
+def outputs(model, p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps, out, row,
+            start):  # fmt: skip
+    """Write the output row (``kernel_support.OUTPUTS``) of one state into ``out[row, start:]``."""
     if model == QUARTER_CAR:
-        qk.outputs(p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps, out)
+        qk.outputs(
+            p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps, out, row, start
+        )
     else:
-        mk.outputs(p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps, out)
+        mk.outputs(
+            p, q0, q1, q2, q3, force_n, semi_active, road_z_m, road_zdot_mps, out, row, start
+        )
 
 
-@jit
+@jit(inline=True)
 def valid(model, p, q1):
     """True where the state lies in the model's valid range (the McPherson linkage's)."""
     return True if model == QUARTER_CAR else mk.valid(p, q1)
 
 
 @jit
-def _evaluate_loop(model, state, inputs, packed, semi_active, out):
+def _evaluate_loop(model, packed, state, forces, road_z, road_zd, semi_active, out):
     for i in range(state.shape[0]):
         s, p = state[i], packed[i]
-        force, z, zd = inputs[0, i], inputs[1, i], inputs[2, i]
-        outputs(model, p, s[0], s[1], s[2], s[3], force, semi_active, z, zd, out[i, 4:])
+        force, z, zd = forces[i], road_z[i], road_zd[i]
+        outputs(model, p, s[0], s[1], s[2], s[3], force, semi_active, z, zd, out, i, 4)
         out[i, 0], out[i, 1] = s[2], s[3]
         out[i, 2], out[i, 3] = accelerations(
             model, p, s[0], s[1], s[2], s[3], force, semi_active, z, zd
@@ -83,9 +92,10 @@ def evaluate_rows(model: int, packed, state, force_n, road_z_m, road_zdot_mps, s
     ndarray, shape (..., 4 + len(OUTPUTS) + 1)
         The state derivative, the output row and 1.0 where the state is valid.
     """
-    shape, s, inputs, p = broadcast_rows(state, (force_n, road_z_m, road_zdot_mps), packed)
-    out = np.empty((s.shape[0], 5 + len(OUTPUTS)))
-    _evaluate_loop(model, s, inputs, p, bool(semi_active), out)
+    args = (packed, state, force_n, road_z_m, road_zdot_mps)
+    shape, rows = broadcast_rows(args, (True, True, False, False, False))
+    out = np.empty((rows[0].shape[0], 5 + len(OUTPUTS)))
+    _evaluate_loop(model, *rows, bool(semi_active), out)
     return out.reshape(shape + out.shape[-1:])
 
 
@@ -93,8 +103,9 @@ def evaluate_rows(model: int, packed, state, force_n, road_z_m, road_zdot_mps, s
 def _pose_loop(theta, linkage, out):
     for i in range(theta.shape[0]):
         values = mk.pose(theta[i], linkage[i])
-        for j, v in enumerate(values):
-            out[i, j] = v
+        out[i, 0] = math.atan2(values[1], values[0])
+        for j in range(1, len(mk.POSE)):
+            out[i, j] = values[j + 1]
 
 
 def pose_rows(theta, linkage) -> np.ndarray:
@@ -111,8 +122,7 @@ def pose_rows(theta, linkage) -> np.ndarray:
     -------
     ndarray, shape (..., len(mcpherson_kernel.POSE))
     """
-    theta = np.asarray(theta, dtype=float)
-    shape, t, _, lk = broadcast_rows(theta[..., None], (), linkage)
+    shape, (t, lk) = broadcast_rows((theta, linkage), (False, True))
     out = np.empty((t.shape[0], len(mk.POSE)))
-    _pose_loop(np.ascontiguousarray(t[:, 0]), lk, out)
+    _pose_loop(t, lk, out)
     return out.reshape(shape + out.shape[-1:])

@@ -34,7 +34,10 @@ from functools import cached_property
 import numpy as np
 
 from .._validation import check_range
+from . import quarter_car_kernel
+from .kernel_support import N_LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G
 from .linear import modes_from_state_matrix
+from .model_kernel import QUARTER_CAR, evaluate_rows
 
 __all__ = [
     "QuarterCarParams",
@@ -52,25 +55,14 @@ __all__ = [
     "linear_modes",
 ]
 
-G = 9.81  # [m/s^2] gravity
-
+MODEL_ID = QUARTER_CAR  # selects this model in the compiled kernels
 STATE_NAMES = ("z_s", "z_u", "v_s", "v_u")
 #: Direction in position coordinates of a rigid vertical shift of the whole car.
 VERTICAL_SHIFT = np.array([1.0, 1.0])
 #: Rows of ``C`` and ``D`` from :func:`linearize` (and keys of :func:`outputs`).
-OUTPUT_NAMES = (
-    "body_disp_m",
-    "body_vel_mps",
-    "body_acc_mps2",
-    "wheel_disp_m",
-    "wheel_vel_mps",
-    "suspension_travel_m",
-    "travel_rate_mps",
-    "tyre_deflection_m",
-    "dynamic_tyre_load_n",
-    "camber_deg",
-    "track_change_m",
-)
+OUTPUT_NAMES = OUTPUTS[:N_LINEAR_OUTPUTS]
+#: Keys of :func:`outputs`.
+OUTPUT_KEYS = OUTPUT_NAMES + ("tyre_force_n", "bump_stop_force_n", "bump_stop_penetration_m")
 
 
 @dataclass(frozen=True)
@@ -106,6 +98,12 @@ class QuarterCarParams:
         """Tyre compression at rest on a flat road [m]."""
         return self.static_tyre_load_n / self.kt
 
+    @cached_property
+    def packed(self) -> np.ndarray:
+        """Parameters packed for the compiled kernels, shape (..., len(PARAMS)) (see
+        :mod:`.quarter_car_kernel`)."""
+        return quarter_car_kernel.pack(self)
+
     def replace(self, **changes: float) -> QuarterCarParams:
         """Return a copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
@@ -126,23 +124,6 @@ def preset(name: str) -> QuarterCarParams:
     return PRESETS[name]
 
 
-def _forces(state, force_n, road_z_m, road_zdot_mps, p: QuarterCarParams):
-    z_s, z_u, v_s, v_u = (state[..., i] for i in range(4))
-    travel = z_u - z_s
-    travel_rate = v_u - v_s
-    over = np.maximum(travel - p.travel_limit_m, 0.0) + np.minimum(travel + p.travel_limit_m, 0.0)
-    bump_stop = p.bump_stop_stiffness * over
-    penetration = p.static_tyre_deflection_m + road_z_m - z_u
-    tyre = np.where(
-        penetration > 0.0,
-        np.maximum(p.kt * penetration + p.ct * (road_zdot_mps - v_u), 0.0),
-        0.0,
-    )
-    # force pushing body up and wheel down (preload balances the body's weight at rest)
-    strut = p.ms * G + p.ks * travel + p.cs * travel_rate + bump_stop + force_n
-    return travel, travel_rate, over, bump_stop, tyre, strut
-
-
 def derivatives(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParams):
     """Time derivative of the state.
 
@@ -160,15 +141,13 @@ def derivatives(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParam
     -------
     ndarray, shape (..., 4)
     """
-    _, _, _, _, tyre, strut = _forces(state, force_n, road_z_m, road_zdot_mps, params)
-    acc_s = (strut - params.ms * G) / params.ms
-    acc_u = (tyre - strut - params.mu * G) / params.mu
-    return np.stack([state[..., 2], state[..., 3], acc_s, acc_u], axis=-1)
+    rows = evaluate_rows(QUARTER_CAR, params.packed, state, force_n, road_z_m, road_zdot_mps)
+    return np.ascontiguousarray(rows[..., :4])
 
 
 def strut_rate(state, params: QuarterCarParams):
     """Rate of strut extension [m/s] (the negative of the travel rate), shape (...)."""
-    return state[..., 2] - state[..., 3]
+    return evaluate_rows(QUARTER_CAR, params.packed, state, 0.0, 0.0, 0.0)[..., 4 + O_STRUT_RATE]
 
 
 def outputs(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParams) -> dict:
@@ -177,27 +156,8 @@ def outputs(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParams) -
     Keys: :data:`OUTPUT_NAMES` plus ``tyre_force_n`` (total vertical tyre force, unilateral),
     ``bump_stop_force_n`` and ``bump_stop_penetration_m`` (past the travel limit, signed).
     """
-    travel, travel_rate, over, bump_stop, tyre, strut = _forces(
-        state, force_n, road_z_m, road_zdot_mps, params
-    )
-    zero = np.zeros_like(travel)
-    tyre_deflection = road_z_m - state[..., 1] + zero
-    return {
-        "body_disp_m": state[..., 0],
-        "body_vel_mps": state[..., 2],
-        "body_acc_mps2": (strut - params.ms * G) / params.ms,
-        "wheel_disp_m": state[..., 1],
-        "wheel_vel_mps": state[..., 3],
-        "suspension_travel_m": travel,
-        "travel_rate_mps": travel_rate,
-        "tyre_deflection_m": tyre_deflection,
-        "dynamic_tyre_load_n": params.kt * tyre_deflection,
-        "camber_deg": zero,
-        "track_change_m": zero,
-        "tyre_force_n": tyre,
-        "bump_stop_force_n": bump_stop,
-        "bump_stop_penetration_m": over,
-    }
+    rows = evaluate_rows(QUARTER_CAR, params.packed, state, force_n, road_z_m, road_zdot_mps)
+    return {key: rows[..., 4 + OUTPUTS.index(key)] for key in OUTPUT_KEYS}
 
 
 def valid_state(state, params: QuarterCarParams):

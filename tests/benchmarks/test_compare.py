@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import agents
+
 
 def test_compare_quick_writes_report(tmp_path):
     cmd = [sys.executable, "-m", "benchmarks.compare", "--quick", "--envs",
@@ -13,7 +15,11 @@ def test_compare_quick_writes_report(tmp_path):
     summary = (tmp_path / "summary.md").read_text()
     for name in ("passive", "passive_opt", "skyhook", "lqr", "lqr_preview"):
         assert f"| {name} |" in summary
-    assert "no shipped ppo policy" in res.stdout
+    for algo in ("ppo", "sac"):  # shipped policies are evaluated, missing ones reported
+        if list(agents.POLICY_DIR.glob(f"quartercar_v0_{algo}*.npz")):
+            assert f"| {algo}" in summary
+        else:
+            assert f"no shipped {algo} policy" in res.stdout
     assert (tmp_path / "pareto.png").stat().st_size > 10_000
     assert (tmp_path / "bump.png").stat().st_size > 10_000
     assert (tmp_path / "scenarios.csv").read_text().count("\n") > 10

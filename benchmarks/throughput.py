@@ -1,0 +1,164 @@
+"""Speed of the envs beside Gymnasium's own, measured side by side in one run (SPEC section 10).
+
+``python -m benchmarks.throughput [--quick] [--out results/throughput.md]`` measures
+
+- ``McPherson-v0`` and ``QuarterCar-v0`` single envs through ``gym.make`` against
+  ``Pendulum-v1`` through ``gym.make`` (target: at least 2x its steps/s), with a per-step
+  breakdown (wrappers, kernel, action check, observation, info, reset);
+- the native vector env at N = 1, 64, 1024, 8192 against ``CartPole-v1``'s vector env (target:
+  1 000 000 env-steps/s at N = 1024), inside episodes and amortised over whole episodes
+  (autoreset with road synthesis), with the road memory;
+- the real-time factor (simulated seconds per wall second);
+- SB3 PPO frames/s on ``McPherson-v0`` against ``Pendulum-v1`` (target: at least 90 %);
+- the warm start of a fresh process (kernels cached: import, ``gym.make``, reset, first step;
+  target: under 1 s) and the first-call compile time (empty cache);
+- the RK4 substep's accuracy on a bump against a tight ``solve_ivp`` (:mod:`.substeps`).
+
+It prints the tables and writes them to ``results/throughput.md``. ``--quick`` shortens every
+measurement (PPO 2048 steps instead of 4096, N = 8192 fewer steps, no compile-time run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import pathlib
+import platform
+
+import numba
+import numpy as np
+
+from . import substeps
+from . import throughput_cases as cases
+
+IDS = ("macpherson_gym/McPherson-v0", "macpherson_gym/QuarterCar-v0")
+SIZES = (1, 64, 1024, 8192)
+DT_S = 0.01  # [s] control period of both envs
+
+
+def _load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def _single(quick: bool) -> list[str]:
+    steps = 5_000 if quick else 20_000
+    rates = {i: cases.single_env_rate(i, steps) for i in ("Pendulum-v1", *IDS)}
+    lines = ["## Single env through `gym.make` (wrappers included, resets included)", "",
+             "| env | steps/s | us/step | vs Pendulum-v1 | real-time factor |",
+             "|---|---|---|---|---|"]  # fmt: skip
+    for env_id, rate in rates.items():
+        lines.append(f"| {env_id} | {rate:,.0f} | {1e6 / rate:.1f} | "
+                     f"{rate / rates['Pendulum-v1']:.2f}x | {rate * DT_S:,.0f} |")  # fmt: skip
+    lines += ["", "Target: McPherson-v0 >= 2.0x Pendulum-v1. Real-time factor: simulated seconds "
+              "(10 ms per step) per wall second.", ""]  # fmt: skip
+    lines += ["### Per-step breakdown [us]", "", "| part | " + " | ".join(IDS) + " |",
+              "|---|" + "---|" * len(IDS)]  # fmt: skip
+    parts = {i: cases.step_breakdown(i, 5_000 if quick else 20_000) for i in IDS}
+    for part in ("total", "wrappers", "env.step", "kernel", "action check", "observation", "info",
+                 "rest of step", "reset per step"):  # fmt: skip
+        lines.append(f"| {part} | " + " | ".join(f"{parts[i][part] * 1e6:.2f}" for i in IDS) + " |")
+    lines += ["", "`total` is one step through `gym.make` inside an episode; `env.step` the "
+              "unwrapped env's step, made of the kernel call (RK4, outputs, failure check, reward, "
+              "observation; numba dispatch included), the action check, the float32 observation, "
+              "the info dicts and the rest; `reset per step` the episode start (road synthesis) "
+              "spread over the 1000 steps of an episode.", ""]  # fmt: skip
+    return lines
+
+
+def _vector(quick: bool) -> list[str]:
+    lines = ["## Vector env (`gym.make_vec`, native) against CartPole-v1's vector env", "",
+             "| N | env | env-steps/s in episode | with autoreset (amortised) | us per batch step "
+             "| of which infos | episode start (all N) [s] | road memory [MB] | CartPole-v1 "
+             "env-steps/s |", "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for n in SIZES:
+        steps = max(20, min(200, 200_000 // n)) if not quick else max(10, min(100, 50_000 // n))
+        cartpole = cases.cartpole_vector_rate(n, 4 * steps)
+        for env_id in IDS:
+            r = cases.vector_env_rates(env_id, n, steps)
+            lines.append(
+                f"| {n} | {env_id.split('/')[1]} | {r['rate']:,.0f} | {r['amortised']:,.0f} | "
+                f"{r['step'] * 1e6:,.0f} | {(r['step'] - r['step_arrays']) * 1e6:,.0f} | "
+                f"{r['reset']:.2f} | {r['road_bytes'] / 1e6:,.0f} | {cartpole:,.0f} |"
+            )
+    lines += ["", "Target: >= 1 000 000 env-steps/s at N = 1024. `in episode`: batch steps with no "
+              "episode ending; `with autoreset`: over whole 1000-step episodes, each env starting "
+              "its next episode (new random road, realised by FFT) once per episode; road memory: "
+              "the realised roads (float64; `road_dtype=\"float32\"` halves it).", ""]  # fmt: skip
+    return lines
+
+
+def _ppo(quick: bool) -> list[str]:
+    steps = 2048 if quick else 4096
+    fps = {i: cases.ppo_frames_per_second(i, steps) for i in ("Pendulum-v1", IDS[0])}
+    ratio = fps[IDS[0]] / fps["Pendulum-v1"]
+    return ["## SB3 PPO training frames/s (defaults, 1 env, CPU)", "",
+            "| env | frames/s | vs Pendulum-v1 |", "|---|---|---|",
+            *(f"| {i} | {v:,.0f} | {v / fps['Pendulum-v1']:.0%} |" for i, v in fps.items()),
+            "", f"Target: >= 90 % of Pendulum-v1 ({steps} steps each). Measured: {ratio:.0%}.",
+            ""]  # fmt: skip
+
+
+def _start(quick: bool) -> list[str]:
+    warm = min((cases.fresh_process() for _ in range(3)), key=lambda r: r["process wall"])
+    lines = ["## Fresh process (numba kernels cached on disk)", "",
+             "| phase | warm start [s] |" + ("" if quick else " first call, empty cache [s] |"),
+             "|---|---|" + ("" if quick else "---|")]  # fmt: skip
+    cold = None if quick else cases.fresh_process(cold=True, vector=True)
+    for key in ("import", "gym.make", "reset", "first step", "process wall"):
+        lines.append(
+            f"| {key} | {warm[key]:.3f} |" + ("" if cold is None else f" {cold[key]:.2f} |")
+        )
+    if cold is not None:
+        key = "vector env N=64 (parallel kernel)"
+        lines.append(f"| {key} | - | {cold[key]:.2f} |")
+    lines += ["", "Target: warm start (import, gym.make, reset, first step) under 1 s. `process "
+              "wall` includes the interpreter's own start; most of a warm start is numba's "
+              "initialisation (importing numba, and scipy.linalg for its BLAS check).",
+              ""]  # fmt: skip
+    return lines
+
+
+def _accuracy() -> list[str]:
+    lines = ["## RK4 substep accuracy (5 cm bump at 20 m/s, bang-bang 3 kN, vs solve_ivp "
+             "DOP853 rtol 1e-11)", "",
+             "| case | substeps | body disp [m] | wheel disp [m] | body acc [m/s^2] |",
+             "|---|---|---|---|---|"]  # fmt: skip
+    for row in substeps.table():
+        lines.append(f"| {row['case']} | {row['substeps']} | {row['body_disp_m']:.1e} | "
+                     f"{row['wheel_disp_m']:.1e} | {row['body_acc_mps2']:.1e} |")  # fmt: skip
+    lines += ["", "The envs use 4 substeps per 10 ms (part of the v0 behaviour).", ""]
+    return lines
+
+
+def main(argv: list[str] | None = None) -> str:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="shorter measurements")
+    parser.add_argument("--out", default="results/throughput.md", help="Markdown report")
+    args = parser.parse_args(argv)
+    head = [
+        "# Throughput", "",
+        f"{datetime.date.today()}, {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}, "
+        f"numba {numba.__version__} (threads {numba.config.NUMBA_NUM_THREADS}), load average "
+        f"at start {_load()}{' (--quick)' if args.quick else ''}.", "",
+    ]  # fmt: skip
+    sections = [_single, _vector, _ppo, _start]
+    lines = head
+    for section in sections:
+        part = section(args.quick)
+        print("\n".join(part), flush=True)
+        lines += part
+    part = _accuracy()
+    print("\n".join(part))
+    lines += part + [f"Load average at the end: {_load()}.", ""]
+    text = "\n".join(lines)
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(f"wrote {out}")
+    return text
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,140 @@
+"""A batch of episodes: the per-env arrays of :mod:`.step_kernel` and the start of an episode.
+
+The single env is a batch of one, the vector env a batch of N; both start episodes with
+:meth:`EpisodeBatch.start` (the random draws, in the order the single env has always made them:
+speed, parameter factors, road) and step them with one kernel call (:meth:`EpisodeBatch.run`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import sim
+from .._validation import check_choice, reject_unknown
+from ..models.kernel_support import OUTPUTS
+from ..rewards import BUMP_STOP_SCALE_M, TERMS
+from . import step_kernel
+from .observation import PREVIEW_SCALE_M
+
+__all__ = ["EpisodeBatch", "RESET_OPTIONS", "ROAD_DTYPES"]
+
+RESET_OPTIONS = ("road", "speed")
+ROAD_DTYPES = ("float64", "float32")
+FAILURE_TRAVEL_FACTOR = 3.0  # travel beyond this many travel limits counts as divergence
+FAILURE_ACC_MPS2 = 1e4  # [m/s^2] a body acceleration beyond ~1000 g counts as divergence
+
+
+def _config(env, columns: dict[str, int]) -> np.ndarray:
+    """The kernel's ``config`` vector (layout ``step_kernel.CONFIG``) of an env's settings."""
+    act, integ, w = env.actuator, env.integrator, env.weights
+    values = {
+        "model": env.model.MODEL_ID,
+        "h": integ.h,
+        "substeps": integ.substeps,
+        "time_constant_s": act.time_constant_s,
+        "force_limit_n": act.force_limit_n,
+        "semi_active": float(act.mode == "semi_active"),
+        "delay_steps": act.delay_steps,
+        "preview": env.preview,
+        "points_per_step": integ.points_per_step,
+        "n_channels": len(env._channels),
+        "w_failure": w.failure,
+        "failure_travel_factor": FAILURE_TRAVEL_FACTOR,
+        "failure_acc_mps2": FAILURE_ACC_MPS2,
+        "bump_stop_scale_m": BUMP_STOP_SCALE_M,
+        "preview_scale_m": PREVIEW_SCALE_M,
+        **{f"col_{name}": column for name, column in columns.items()},
+    }
+    values.update({f"w_{name}": getattr(w, name) for name in TERMS})
+    scales = [scale for _, scale in env._channels]
+    indices = [OUTPUTS.index(name) for name, _ in env._channels]
+    return np.array([float(values[name]) for name in step_kernel.CONFIG] + scales + indices)
+
+
+class EpisodeBatch:
+    """Per-env arrays of ``n`` episodes of one env configuration (see :mod:`.step_kernel`).
+
+    Parameters
+    ----------
+    env : SuspensionEnv
+        Supplies the configuration (model, options, spaces); its own state is not used.
+    n : int
+        Number of envs.
+    road_dtype : str
+        ``"float64"`` (exact) or ``"float32"`` (half the memory; see the vector env docs).
+    """
+
+    def __init__(self, env, n: int, road_dtype: str = "float64") -> None:
+        check_choice("road_dtype", road_dtype, ROAD_DTYPES)
+        self.env, self.n = env, n
+        n_state = 5 + env.actuator.delay_steps
+        n_params, n_obs = env.nominal_params.packed.shape[-1], env.observation_space.shape[0]
+        columns = {"params": n_state, "action": n_state + n_params}
+        columns.update({"obs": columns["action"] + 1, "info": columns["action"] + 1 + n_obs})
+        n_grid = sim.road_grid_points(env.integrator, env.max_steps, env.preview)
+        self.floats = np.zeros((n, columns["info"] + step_kernel.N_INFO))
+        self.ints = np.zeros((n, 5), dtype=np.int64)
+        self.road = np.zeros((n, 2, n_grid), dtype=road_dtype)
+        # views of the kernel's arrays (see step_kernel)
+        self.state = self.floats[:, :n_state]
+        self.packed = self.floats[:, n_state : columns["action"]]
+        self.actions = self.floats[:, columns["action"]]
+        self.obs = self.floats[:, columns["obs"] : columns["info"]]
+        self.info = self.floats[:, columns["info"] :]
+        self.counters = self.ints[:, step_kernel.I_STEP : step_kernel.I_N_STEPS + 1]
+        self.flags = self.ints[:, step_kernel.I_FAILURE : step_kernel.I_TRUNCATED + 1]
+        self.mode = self.ints[:, step_kernel.I_MODE]
+        self.road_z, self.road_zd = self.road[:, 0], self.road[:, 1]
+        self.packed[:] = env.nominal_params.packed
+        self.params: list[Any] = [env.nominal_params] * n
+        self.roads: list[Any] = [None] * n
+        self.speeds = np.zeros(n)
+        #: Arguments of the step kernels, in order.
+        self.kernel_args = (_config(env, columns), self.floats, self.ints, self.road)
+
+    def start(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> None:
+        """Draw episode ``i`` from ``rng`` (speed, parameters, road) and mark it for the kernel.
+
+        ``options`` may override ``road`` and ``speed`` for this episode; unknown keys raise.
+        """
+        env = self.env
+        options = dict(options or {})
+        reject_unknown("reset option", options, RESET_OPTIONS)
+        road = options.get("road", env.road)
+        env._check_road(road, "options['road']")
+        lo, hi = env._check_speed(options.get("speed", env.speed), "options['speed']")
+        speed = float(rng.uniform(lo, hi)) if hi > lo else lo
+        nominal = env.nominal_params
+        scaled = {k: getattr(nominal, k) * rng.uniform(*r) for k, r in env.randomize.items()}
+        params = nominal.replace(**scaled) if scaled else nominal
+        integ, n_steps = env.integrator, env.max_steps
+        if np.isfinite(road.length_m):
+            n_steps = min(n_steps, int(road.length_m / (speed * integ.dt)) - env.preview)
+            if n_steps < 1:
+                raise ValueError(
+                    f"road is too short: {road.length_m} m at {speed} m/s gives no control step"
+                )
+        if hasattr(road, "sample"):
+            road = road.sample(rng, (n_steps + env.preview) * speed * integ.dt)
+        n_points = sim.road_grid_points(integ, n_steps, env.preview)
+        x_m = np.arange(n_points) * (0.5 * speed * integ.h)
+        z, slope = road.realize(x_m, speed, rng, 2.0 * integ.h)
+        self.road_z[i, :n_points] = z - z[0]
+        self.road_zd[i, :n_points] = speed * np.asarray(slope, dtype=float)
+        self.packed[i] = params.packed
+        self.counters[i, 1] = n_steps
+        self.params[i], self.roads[i], self.speeds[i] = params, road, speed
+        self.mode[i] = step_kernel.START
+
+    def run(self, parallel: bool = False) -> None:
+        """One kernel call (``mode`` says what it does with each env), then ``mode`` to STEP."""
+        kernel = step_kernel.step_parallel if parallel else step_kernel.step_serial
+        kernel(*self.kernel_args)
+        self.mode[:] = step_kernel.STEP
+
+    def failure_reason(self, i: int) -> str:
+        """Reason of env ``i``'s failure in the last step ("" if none)."""
+        limit = FAILURE_TRAVEL_FACTOR * self.params[i].travel_limit_m
+        return step_kernel.FAILURES[int(self.flags[i, 0])].format(limit=limit, acc=FAILURE_ACC_MPS2)

@@ -1,0 +1,269 @@
+"""Native batched vector envs: ``gym.make_vec(id, num_envs=N)`` for both suspension envs.
+
+A :class:`SuspensionVectorEnv` is N independent episodes of one env configuration, stepped by
+one call of the compiled step kernel per batch step (:mod:`.step_kernel`, the kernel the single
+env calls with N = 1), which also computes observations, rewards, failure checks and the starts
+of the episodes that autoreset. Python only draws the new episodes' randomness (each env has its
+own generator), realises their roads and builds the ``info`` arrays.
+
+It behaves exactly as ``SyncVectorEnv`` over N single envs does, bit for bit (the tests check it):
+
+- autoreset mode ``NEXT_STEP`` (``metadata["autoreset_mode"]``): the step after an env terminates
+  or truncates starts its next episode and returns that episode's first observation, reward 0
+  and ``terminated = truncated = False``; its action is ignored;
+- truncation at the end of each episode (``duration_s``, or a finite road) happens inside;
+- ``reset(seed=s)`` seeds env ``i`` with ``s + i`` (a list gives one seed per env; None keeps the
+  generators), ``options`` apply to every env and ``options["reset_mask"]`` restricts the reset;
+- ``infos`` are dicts of arrays with a boolean mask ``"_<key>"`` per key, as ``SyncVectorEnv``
+  builds them from the single envs' infos (``reward_terms`` a nested dict of the same form;
+  ``failure``, ``road`` as object arrays).
+
+Threads: from :data:`PARALLEL_MIN_ENVS` envs (or with ``parallel=True``) the kernel runs on
+numba's threads. Unless ``NUMBA_THREADING_LAYER`` says otherwise, the vector env then selects
+numba's ``workqueue`` layer, whose idle threads sleep: OpenMP's spinning threads make every
+batch step wait for a time slice when another process or torch's own threads share the cores
+(measured 5-8x slower on 2 cores next to one busy process). That layer must not be driven from
+two Python threads at once.
+
+Options: those of the single env (same names and validation), plus ``road_dtype``:
+``"float64"`` (default) stores the realised roads exactly; ``"float32"`` halves their memory
+(``n_steps * 2 * substeps + 1`` points per env and array: 128 KB per env in float64 at the
+defaults, 1.05 GB at N = 8192) at a relative rounding of the road input of 6e-8 (measured over
+10 s episodes: observations within 2.4e-7, rewards within 2e-6 relative; the tests bound it), and
+``parallel`` (None: threads from :data:`PARALLEL_MIN_ENVS` envs, where they start to pay).
+Many episodes starting at once (from :data:`THREADED_STARTS_MIN`) are drawn on threads too:
+their road synthesis (numpy FFTs) is most of the cost of an autoreset, and each env has its own
+generator and rows, so no number changes.
+
+Examples
+--------
+>>> import gymnasium as gym, numpy as np, macpherson_gym
+>>> envs = gym.make_vec("macpherson_gym/QuarterCar-v0", num_envs=4)
+>>> obs, info = envs.reset(seed=0)
+>>> obs.shape, info["speed_mps"].shape
+((4, 5), (4,))
+>>> obs, rewards, terminated, truncated, info = envs.step(np.zeros((4, 1), np.float32))
+>>> rewards.shape, bool(terminated.any()), sorted(info["reward_terms"])[:2]
+((4,), False, ['_bump_stop', '_camber'])
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, ClassVar
+
+import numba
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .._validation import check_range
+from .episode import EpisodeBatch
+from .mcpherson import McPhersonEnv
+from .quarter_car import QuarterCarEnv
+from .step_kernel import SKIP
+from .suspension_env import SuspensionEnv, info_indices
+from .vector_infos import sync_infos
+
+__all__ = ["SuspensionVectorEnv", "McPhersonVectorEnv", "QuarterCarVectorEnv"]
+
+PARALLEL_MIN_ENVS = 256  # from this batch size the kernel runs on all threads by default
+THREADED_STARTS_MIN = 16  # episode starts at once from which they run on threads
+
+
+class SuspensionVectorEnv(VectorEnv):
+    """N envs of one configuration in one batch (see the module docstring)."""
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": [],
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+    env_class: ClassVar[type[SuspensionEnv]]
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        road_dtype: str = "float64",
+        parallel: bool | None = None,
+        **options: Any,
+    ) -> None:
+        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool):
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        check_range("num_envs", num_envs, 1, 10_000_000)
+        self.num_envs = int(num_envs)
+        #: The configuration: a single env built with the same options (its state is unused).
+        self.env = self.env_class(**options)
+        self.render_mode = None
+        self.single_observation_space = self.env.observation_space
+        self.single_action_space = self.env.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._batch = EpisodeBatch(self.env, self.num_envs, road_dtype)
+        self._parallel = self.num_envs >= PARALLEL_MIN_ENVS if parallel is None else bool(parallel)
+        if self._parallel:
+            _prefer_sleeping_threads()
+        self._generators: list[np.random.Generator | None] = [None] * self.num_envs
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._started = False
+        self._pool: ThreadPoolExecutor | None = None
+        self._pool_size = numba.config.NUMBA_NUM_THREADS
+        self._info_keys = self.env._info_keys
+        self._info_columns = info_indices(self._info_keys)
+
+    # ------------------------------------------------------------------ randomness
+    @property
+    def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]
+        """The envs' generators (created with random seeds where none was set)."""
+        return tuple(self._generator(i) for i in range(self.num_envs))
+
+    def _generator(self, i: int) -> np.random.Generator:
+        if self._generators[i] is None:
+            self._generators[i], _ = seeding.np_random()
+        return self._generators[i]
+
+    def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            return [int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed must be an int, None or a list of {self.num_envs} seeds")
+        return seeds
+
+    # ------------------------------------------------------------------ episodes
+    def start_envs(self, envs, seeds=None, options=None) -> None:
+        """Draw new episodes for the envs ``envs`` (indices) and compute their first step.
+
+        ``seeds`` (one per env in ``envs``, None entries keep a generator) and ``options``
+        (one dict for all, or one per env) as for the single env's ``reset``; envs not listed
+        are left alone. Used by :meth:`reset` and by the SB3 adapter.
+        """
+        envs = [int(i) for i in envs]
+        seeds = [None] * len(envs) if seeds is None else list(seeds)
+        if options is None or isinstance(options, dict):
+            options = [options] * len(envs)
+        batch = self._batch
+        batch.mode[:] = SKIP
+        for i, seed in zip(envs, seeds, strict=True):
+            if seed is not None:
+                self._generators[i], _ = seeding.np_random(seed)
+        self._draw_episodes(envs, options)
+        batch.run(self._parallel)
+        self._autoreset[envs] = False
+        self._add_noise(envs)
+        self._started = True
+
+    def reset(self, *, seed=None, options: dict[str, Any] | None = None):
+        """Reset all envs (or those in ``options["reset_mask"]``); see the module docstring."""
+        seeds = self._seeds(seed)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=bool)
+        elif not (
+            isinstance(mask, np.ndarray)
+            and mask.dtype == np.bool_
+            and mask.shape == (self.num_envs,)
+        ):
+            raise ValueError(
+                f"options['reset_mask'] must be a bool array of shape ({self.num_envs},)"
+            )
+        envs = np.flatnonzero(mask)
+        self.start_envs(envs, [seeds[i] for i in envs], options or None)
+        return self._batch.obs.astype(np.float32), self._infos(mask, np.zeros_like(mask), None)
+
+    def step(self, actions):
+        """Step every env (autoresetting those that ended on the last step)."""
+        restart = self._autoreset.copy()
+        obs, rewards, failed, truncated = self.step_arrays(actions)
+        return obs, rewards, failed, truncated, self._infos(restart, ~(restart | failed), failed)
+
+    def step_arrays(self, actions):
+        """:meth:`step` without building ``infos``: ``(obs, rewards, terminated, truncated)``."""
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        batch = self._batch
+        a = np.asarray(actions, dtype=float)
+        if a.shape not in ((self.num_envs, 1), (self.num_envs,)):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {a.shape}")
+        a = a.reshape(self.num_envs)
+        restart = self._autoreset
+        if not np.all(np.isfinite(a[~restart])):
+            raise ValueError("actions must be finite (NaN or inf given)")
+        np.clip(a, -1.0, 1.0, out=batch.actions)
+        self._draw_episodes(np.flatnonzero(restart).tolist(), [None] * int(restart.sum()))
+        batch.run(self._parallel)
+        failed = batch.flags[:, 0] > 0
+        truncated = batch.flags[:, 1] > 0
+        rewards = batch.info[:, 0].copy()
+        rewards[failed] = -self.env.weights.failure
+        self._add_noise(np.flatnonzero(~failed))
+        self._autoreset = failed | truncated
+        return batch.obs.astype(np.float32), rewards, failed, truncated
+
+    def _draw_episodes(self, envs: list[int], options: list) -> None:
+        """Draw the new episodes of ``envs`` (:meth:`EpisodeBatch.start`), on threads if many.
+
+        Road synthesis (numpy FFTs, which release the GIL) dominates an episode start; every env
+        draws from its own generator into its own rows, so threads change no number.
+        """
+        start, generators = self._batch.start, [self._generator(i) for i in envs]
+        if len(envs) < THREADED_STARTS_MIN or self._pool_size < 2:
+            for i, rng, opts in zip(envs, generators, options, strict=True):
+                start(i, rng, opts)
+            return
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(self._pool_size)
+        list(self._pool.map(start, envs, generators, options))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Stop the threads that draw episodes."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+    def _add_noise(self, envs) -> None:
+        """Sensor noise on the observations just computed for ``envs`` (their own generators)."""
+        env = self.env
+        if not env._noisy:
+            return
+        n_ch = len(env._channels)
+        for i in envs:
+            noise = self._generator(i).standard_normal(n_ch)
+            self._batch.obs[i, :n_ch] += env.sensor_noise * noise
+
+    def _infos(self, started, stepped, failed) -> dict[str, Any]:
+        penalty = -self.env.weights.failure
+        keys = (self._info_keys, self._info_columns)
+        return sync_infos(self._batch, keys, penalty, started, stepped, failed)
+
+    # ------------------------------------------------------------------ access
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """Attribute ``name`` of every env (``params``, ``np_random``: per env; others shared)."""
+        if name == "params":
+            return tuple(self._batch.params)
+        if name == "np_random":
+            return self.np_random
+        return (getattr(self.env, name),) * self.num_envs
+
+
+def _prefer_sleeping_threads() -> None:
+    """Select numba's ``workqueue`` threading layer unless the user chose one (module docs)."""
+    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
+        numba.config.THREADING_LAYER = "workqueue"
+
+
+class McPhersonVectorEnv(SuspensionVectorEnv):
+    """``gym.make_vec("macpherson_gym/McPherson-v0", num_envs=N)``: N :class:`McPhersonEnv`."""
+
+    env_class = McPhersonEnv
+
+
+class QuarterCarVectorEnv(SuspensionVectorEnv):
+    """``gym.make_vec("macpherson_gym/QuarterCar-v0", num_envs=N)``: N :class:`QuarterCarEnv`."""
+
+    env_class = QuarterCarEnv

@@ -1,0 +1,186 @@
+"""The native vector env against N single envs (SyncVectorEnv), and Gymnasium's conventions."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.vector.utils import batch_space
+
+from macpherson_gym.envs.vector_env import (
+    PARALLEL_MIN_ENVS,
+    THREADED_STARTS_MIN,
+    SuspensionVectorEnv,
+)
+from macpherson_gym.roads import ISO8608, Bump, Profile
+
+# short episodes, so that the rollouts cross several autoresets
+CONFIGS = {
+    "default": {"duration_s": 0.25},
+    "sensors_noise": {"duration_s": 0.2, "observation": "sensors", "sensor_noise": 0.1},
+    "delay_preview_ideal": {"duration_s": 0.2, "preview": 4,
+                            "actuator": {"delay_steps": 2, "time_constant_s": 0.0}},
+    "semi_active_random_params": {"duration_s": 0.2, "actuator": "semi_active",
+                                  "road": ISO8608("D"), "randomize": {"ms": (0.8, 1.2)}},
+    "finite_road": {"road": Profile(np.array([0.0, 2.0, 3.0]), np.array([0.0, 0.02, 0.0])),
+                    "speed": (8.0, 12.0)},
+}  # fmt: skip
+
+
+def _sync(env_id, n, **kwargs):
+    return SyncVectorEnv([lambda: gym.make(env_id, **kwargs) for _ in range(n)])
+
+
+def _assert_same(a, b, where):
+    """Equal bit for bit: arrays (bytes), object arrays (by element), tuples and dicts (deep)."""
+    if isinstance(b, tuple):
+        assert len(a) == len(b), where
+        for j, (x, y) in enumerate(zip(a, b, strict=True)):
+            _assert_same(x, y, f"{where}[{j}]")
+    elif isinstance(b, dict):
+        assert set(a) == set(b), (where, set(a) ^ set(b))
+        for key in b:
+            _assert_same(a[key], b[key], f"{where}.{key}")
+    elif isinstance(b, np.ndarray) and b.dtype == object:
+        assert a.dtype == object and list(a) == list(b), where
+    else:
+        a, b = np.asarray(a), np.asarray(b)
+        assert a.dtype == b.dtype and a.shape == b.shape, (where, a.dtype, b.dtype)
+        assert a.tobytes() == b.tobytes(), (where, a, b)
+
+
+def _compare(vec, sync, n, steps, seed, rng):
+    _assert_same(vec.reset(seed=seed), sync.reset(seed=seed), "reset")
+    ends = 0
+    for t in range(steps):
+        actions = rng.uniform(-1.3, 1.3, size=(n, 1)).astype(np.float32)
+        got, want = vec.step(actions), sync.step(actions)
+        _assert_same(got, want, f"step {t}")
+        ends += int(np.sum(want[2] | want[3]))
+    return ends
+
+
+@pytest.mark.parametrize("config", list(CONFIGS))
+def test_batch_equals_single_envs_bit_for_bit(env_id, config):
+    n, kwargs = 5, CONFIGS[config]
+    vec = gym.make_vec(env_id, num_envs=n, **kwargs)
+    ends = _compare(vec, _sync(env_id, n, **kwargs), n, 70, 11, np.random.default_rng(0))
+    assert ends >= n  # the comparison crossed autoresets
+
+
+def test_failures_and_their_autoreset_equal_single_envs(env_id):
+    # an absurdly stiff bump stop with one RK4 step per period diverges on a big bump
+    params = gym.make(env_id).unwrapped.nominal_params.replace(bump_stop_stiffness=5e9)
+    kwargs = {"params": params, "road": Bump(0.2, 0.5), "speed": (20.0, 30.0), "substeps": 1,
+              "duration_s": 0.4}  # fmt: skip
+    n = 4
+    vec = gym.make_vec(env_id, num_envs=n, **kwargs)
+    sync = _sync(env_id, n, **kwargs)
+    _assert_same(vec.reset(seed=3), sync.reset(seed=3), "reset")
+    failures = 0
+    for t in range(60):
+        got, want = vec.step(np.ones((n, 1))), sync.step(np.ones((n, 1)))
+        _assert_same(got, want, f"step {t}")
+        failures += int(want[4].get("_failure", np.zeros(n)).sum())
+    assert failures >= 2 and np.all(np.isfinite(got[0]))
+
+
+def test_threaded_episode_starts_equal_single_envs(env_id):
+    """Many envs restarting at once draw their episodes on threads: same numbers."""
+    n = THREADED_STARTS_MIN + 2
+    kwargs = {"duration_s": 0.05, "road": ISO8608("B")}
+    vec = gym.make_vec(env_id, num_envs=n, **kwargs)
+    ends = _compare(vec, _sync(env_id, n, **kwargs), n, 12, 4, np.random.default_rng(3))
+    assert ends >= 2 * n
+
+
+def test_parallel_kernel_equals_serial_kernel(env_id):
+    n = 64
+    runs = [gym.make_vec(env_id, num_envs=n, duration_s=0.3, parallel=p) for p in (False, True)]
+    assert [r.unwrapped._parallel for r in runs] == [False, True]
+    assert gym.make_vec(env_id, num_envs=PARALLEL_MIN_ENVS).unwrapped._parallel
+    rng = np.random.default_rng(1)
+    _assert_same(runs[0].reset(seed=5), runs[1].reset(seed=5), "reset")
+    for t in range(40):
+        actions = rng.uniform(-1, 1, size=(n, 1))
+        _assert_same(runs[0].step(actions), runs[1].step(actions), f"step {t}")
+
+
+def test_make_vec_gives_the_native_env_with_gymnasium_conventions(env_id):
+    n = 3
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # e.g. gymnasium's warning on missing autoreset metadata
+        vec = gym.make_vec(env_id, num_envs=n)
+    assert isinstance(vec.unwrapped, SuspensionVectorEnv) and vec.num_envs == n
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    single = gym.make(env_id)
+    assert vec.single_observation_space == single.observation_space
+    assert vec.observation_space == batch_space(single.observation_space, n)
+    assert vec.action_space == batch_space(single.action_space, n)
+    obs, info = vec.reset(seed=0)
+    assert vec.observation_space.contains(obs) and info["_speed_mps"].all()
+    obs, rewards, term, trunc, info = vec.step(vec.action_space.sample())
+    assert vec.observation_space.contains(obs)
+    assert rewards.dtype == np.float64 and term.dtype == trunc.dtype == np.bool_
+    assert len(vec.np_random) == n
+
+
+def test_reset_seeds_env_i_with_seed_plus_i(env_id):
+    vec = gym.make_vec(env_id, num_envs=3)
+    obs, info = vec.reset(seed=40)
+    for i in range(3):
+        _, single = gym.make(env_id).reset(seed=40 + i)
+        assert info["speed_mps"][i] == single["speed_mps"]
+    again, _ = vec.reset(seed=[40, 41, 42])
+    assert obs.tobytes() == again.tobytes()
+
+
+def test_reset_mask_resets_only_the_masked_envs(env_id):
+    vec = gym.make_vec(env_id, num_envs=3)
+    vec.reset(seed=0)
+    for _ in range(5):
+        before, *_ = vec.step(np.full((3, 1), 0.5))
+    mask = np.array([False, True, False])
+    obs, info = vec.reset(seed=7, options={"reset_mask": mask})
+    assert (
+        np.array_equal(obs[~mask], before[~mask]) and info["_speed_mps"].tolist() == mask.tolist()
+    )
+    _, single = gym.make(env_id).reset(seed=8)
+    assert info["speed_mps"][1] == single["speed_mps"]
+
+
+def test_bad_input_raises(env_id):
+    with pytest.raises(ValueError, match="bogus"):
+        gym.make_vec(env_id, num_envs=2, bogus=1)
+    with pytest.raises(ValueError, match="num_envs"):
+        gym.make_vec(env_id, num_envs=0)
+    with pytest.raises(ValueError, match="road_dtype"):
+        gym.make_vec(env_id, num_envs=2, road_dtype="float16")
+    vec = gym.make_vec(env_id, num_envs=2)
+    with pytest.raises(RuntimeError):
+        vec.step(np.zeros((2, 1)))
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        vec.step(np.array([[0.0], [np.nan]]))
+    with pytest.raises(ValueError, match="action"):
+        vec.step(np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="roadd"):
+        vec.reset(options={"roadd": None})
+
+
+def test_float32_roads_stay_close_to_the_exact_grid(env_id):
+    """float32 road storage (half the memory) against the exact float64 grid: same episode."""
+    n, kwargs = 4, {"road": ISO8608("C"), "speed": 20.0}
+    exact = gym.make_vec(env_id, num_envs=n, **kwargs)
+    compact = gym.make_vec(env_id, num_envs=n, road_dtype="float32", **kwargs)
+    assert compact.unwrapped._batch.road_z.nbytes * 2 == exact.unwrapped._batch.road_z.nbytes
+    a, _ = exact.reset(seed=2)
+    b, _ = compact.reset(seed=2)
+    actions = 0.5 * np.sin(0.1 * np.arange(400))
+    worst = 0.0
+    for u in actions:
+        (a, ra, *_), (b, rb, *_) = exact.step(np.full((n, 1), u)), compact.step(np.full((n, 1), u))
+        worst = max(worst, float(np.max(np.abs(a.astype(float) - b))))
+        np.testing.assert_allclose(rb, ra, rtol=1e-4, atol=1e-6)
+    assert worst < 1e-5, worst  # observations are O(0.1-1)

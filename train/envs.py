@@ -1,0 +1,207 @@
+"""Training and evaluation envs: SB3 vector envs over ``gym.make``, seeds, VecNormalize.
+
+Seeds: the ``n`` training envs of run seed ``s`` start from road seeds ``1000 s + n k + i`` (env
+``i``, ``k`` resumes so far), so runs of different seeds never share a road stream; evaluation
+during training uses the fixed episodes :func:`eval_seeds` (from :data:`EVAL_SEED_BASE`, apart
+from the training seeds and from the benchmark suite's seeds in :mod:`macpherson_gym.evaluation`),
+the same at every evaluation.
+"""
+
+from __future__ import annotations
+
+import pathlib
+from collections.abc import Callable
+from functools import partial
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import (
+    DummyVecEnv,
+    SubprocVecEnv,
+    VecEnv,
+    VecMonitor,
+    VecNormalize,
+)
+
+import macpherson_gym  # noqa: F401  (registers the envs, also in subprocesses)
+
+__all__ = [
+    "EVAL_SEED_BASE",
+    "VEC_KINDS",
+    "EpisodeSeeds",
+    "eval_seeds",
+    "train_seed",
+    "make_train_env",
+    "make_eval_env",
+    "normalize",
+    "episode_costs",
+    "baseline_levels",
+    "run_metrics",
+]
+
+EVAL_SEED_BASE = 2_000_000
+SEED_STRIDE = 1000  # road seeds per run seed: runs never share a training road stream
+VEC_KINDS = ("dummy", "subproc", "native")
+
+
+def eval_seeds(n: int) -> list[int]:
+    """Road seeds of the ``n`` fixed evaluation episodes used during training."""
+    return [EVAL_SEED_BASE + i for i in range(n)]
+
+
+def train_seed(seed: int, n_envs: int = 1, segment: int = 0) -> int:
+    """First road seed of the ``n_envs`` training envs of run ``seed`` after ``segment`` resumes."""
+    top = EVAL_SEED_BASE // (2 * SEED_STRIDE)
+    if not 0 <= seed < top:
+        raise ValueError(f"seed must be in [0, {top}), got {seed}")
+    if n_envs * (segment + 1) > SEED_STRIDE:
+        raise ValueError(
+            f"{segment} resumes of {n_envs} envs exhaust the run's {SEED_STRIDE} seeds"
+        )
+    return SEED_STRIDE * seed + n_envs * segment
+
+
+class EpisodeSeeds(gym.Wrapper):
+    """Reset each episode with the next seed of a fixed list (cyclic); :meth:`rewind` restarts."""
+
+    def __init__(self, env: gym.Env, seeds: list[int]) -> None:
+        super().__init__(env)
+        self.seeds, self.index = list(seeds), 0
+
+    def rewind(self) -> None:
+        """Start again from the first seed (before each evaluation)."""
+        self.index = 0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is None:
+            seed = self.seeds[self.index % len(self.seeds)]
+            self.index += 1
+        return self.env.reset(seed=seed, options=options)
+
+
+def _make(env_id: str, env_kwargs: dict[str, Any]) -> gym.Env:
+    return gym.make(env_id, **env_kwargs)
+
+
+def make_train_env(
+    env_id: str,
+    n_envs: int,
+    env_kwargs: dict[str, Any],
+    monitor_file: pathlib.Path,
+    vec: str = "dummy",
+) -> VecEnv:
+    """``n_envs`` training envs in an SB3 vector env, episode statistics in ``monitor_file``.
+
+    ``vec`` is ``"dummy"`` (one process), ``"subproc"`` (one process per env) or ``"native"``
+    (the library's batched vector env through its SB3 adapter, see :func:`native_vec_env`).
+    """
+    if vec not in VEC_KINDS:
+        raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
+    if vec == "native":
+        venv = native_vec_env(env_id, n_envs, env_kwargs)
+    else:
+        fns: list[Callable[[], gym.Env]] = [partial(_make, env_id, env_kwargs)] * n_envs
+        venv = SubprocVecEnv(fns) if vec == "subproc" else DummyVecEnv(fns)
+    monitor_file.parent.mkdir(parents=True, exist_ok=True)
+    return VecMonitor(venv, str(monitor_file))
+
+
+def native_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any]) -> VecEnv:
+    """The library's native batched vector env through its SB3 adapter (bit-identical to dummy).
+
+    Raises
+    ------
+    NotImplementedError
+        If :mod:`macpherson_gym.vector.sb3` is not available.
+    """
+    try:
+        from macpherson_gym.vector import sb3 as adapter  # type: ignore[import-not-found]
+    except ImportError as exc:
+        raise NotImplementedError(
+            "--vec native needs the library's batched vector env with an SB3 adapter "
+            "(macpherson_gym.vector.sb3), which is not available; use --vec dummy or subproc"
+        ) from exc
+    return adapter.make_vec_env(env_id, n_envs, **env_kwargs)
+
+
+def make_eval_env(env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> VecEnv:
+    """One env that plays the fixed evaluation episodes ``seeds`` in order, over and over.
+
+    Wrapped like the training envs (VecMonitor), as SB3's normalisation sync requires.
+    """
+    return VecMonitor(DummyVecEnv([lambda: EpisodeSeeds(_make(env_id, env_kwargs), seeds)]))
+
+
+def normalize(
+    venv: VecEnv, options: dict[str, Any] | None, stats: pathlib.Path | None, *, training: bool
+) -> VecEnv:
+    """Wrap ``venv`` in VecNormalize (``options``; None: unchanged), loading ``stats`` if given.
+
+    The evaluation copy (``training=False``) never updates its statistics nor scales rewards.
+    """
+    if options is None:
+        return venv
+    if stats is not None:
+        out = VecNormalize.load(str(stats), venv)
+    else:
+        out = VecNormalize(venv, **options)
+    out.training = training
+    if not training:
+        out.norm_reward = False
+    return out
+
+
+def episode_costs(
+    factory: Callable[[gym.Env], Any], env_id: str, env_kwargs: dict[str, Any], seeds: list[int]
+) -> np.ndarray:
+    """Cost (mean ``-reward`` per step) on each episode of ``seeds``, torch-free; ``(len(seeds),)``.
+
+    ``factory(env)`` builds the policy for the env (e.g. ``lambda env: agents.make("lqr", env)``);
+    the episodes are those of :func:`make_eval_env` with the same seeds.
+    """
+    from macpherson_gym.evaluation import rollout
+
+    env = _make(env_id, env_kwargs)
+    agent = factory(env)
+    return np.array([-np.mean(rollout(env, agent, seed=s)["reward"]) for s in seeds])
+
+
+def baseline_levels(env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> dict[str, float]:
+    """Mean cost of passive and LQR (and preview LQR with ``preview``) on the episodes ``seeds``.
+
+    LQR needs the full state (``observation="state"``); with sensors only passive is given.
+    """
+    import agents
+
+    names = ["passive"]
+    if env_kwargs.get("observation", "state") == "state":
+        names.append("lqr")
+        if env_kwargs.get("preview", 0):
+            names.append("lqr_preview")
+    out = {}
+    for name in names:
+        costs = episode_costs(partial(agents.make, name), env_id, env_kwargs, seeds)
+        out[name] = float(np.mean(costs))
+    return out
+
+
+def run_metrics(run_dir: pathlib.Path, config: dict, session: dict[str, Any]) -> dict[str, Any]:
+    """``metrics.json`` of a run: ``session`` (timesteps, speed) and the cost of its exported
+    ``policy.npz``, of its best evaluation and of passive and LQR on its evaluation episodes."""
+    from agents.policy import load_policy
+    from train.callbacks import read_evaluations
+
+    env_id, env_kwargs, seeds = config["env_id"], config["env_kwargs"], config["eval_seeds"]
+    policy = load_policy(run_dir / "policy.npz")
+    costs = episode_costs(lambda env: policy, env_id, env_kwargs, seeds)
+    out = {"env_id": env_id, "algo": config["algo"], "seed": config["seed"],
+           "env_kwargs": env_kwargs, **session, "eval_seeds": seeds,
+           "eval_costs": [float(c) for c in costs], "eval_cost_mean": float(np.mean(costs)),
+           "eval_cost_std": float(np.std(costs))}  # fmt: skip
+    log = run_dir / "eval" / "evaluations.npz"
+    if log.is_file():
+        steps, cost = read_evaluations(log)
+        out.update(best_eval_cost=float(cost.min()), best_eval_timesteps=int(steps[cost.argmin()]))
+    out["levels"] = baseline_levels(env_id, env_kwargs, seeds)
+    return out

@@ -63,7 +63,7 @@ def info_indices(keys: tuple[str, ...]) -> list[int]:
 class SuspensionEnv(gym.Env):
     """Base class: see :class:`~macpherson_gym.envs.QuarterCarEnv` for the documentation."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 100}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
     model: ClassVar[ModuleType]
     default_preset: ClassVar[str]
     default_weights: ClassVar[RewardWeights]
@@ -87,6 +87,7 @@ class SuspensionEnv(gym.Env):
         reward_weights: Any = None,
         randomize: Mapping[str, tuple[float, float]] | None = None,
         render_mode: str | None = None,
+        info_loads: bool = False,
         **unknown: Any,
     ) -> None:
         if unknown:
@@ -113,6 +114,11 @@ class SuspensionEnv(gym.Env):
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
+        if not isinstance(info_loads, bool):
+            raise ValueError(f"info_loads must be True or False, got {info_loads!r}")
+        if info_loads and not self.has_camber:
+            raise ValueError("info_loads is available for McPherson-v0 only (component loads)")
+        self.info_loads = info_loads
 
         self._channels = channels(
             observation, self.has_camber, self.nominal_params, self.actuator.force_limit_n
@@ -209,7 +215,21 @@ class SuspensionEnv(gym.Env):
         values = self._info_row.tolist()
         info = self._info(values)
         info["reward_terms"] = dict(zip(TERMS, values[1:INFO_OFFSET], strict=True))
+        if self.info_loads:
+            info.update(self._loads())
         return self._observation(), values[0], False, truncated, info
+
+    def _loads(self) -> dict[str, float]:
+        """Component loads of the McPherson linkage now (asked for with ``info_loads=True``)."""
+        from ..models.mcpherson_loads import component_loads
+
+        x = self.get_state()["x"]
+        out = self._outputs(x, self._k)
+        i = self._k * self.integrator.points_per_step
+        zd = float(self._batch.road_zd[0, i])
+        loads = component_loads(x[:-1], out["actuator_force_n"], out["road_height_m"], zd,
+                                self.params)  # fmt: skip
+        return {k: float(v) for k, v in loads.items()}
 
     @staticmethod
     def _check_action(action) -> float:
@@ -278,6 +298,36 @@ class SuspensionEnv(gym.Env):
         step = int(state["step"])
         check_range("state['step']", step, 0, int(counters[1]) - 1)
         row[:5], row[5:], counters[0] = x, buf, step
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> np.ndarray | None:
+        """Front view of the mechanism and the road ahead (``rgb_array``: an RGB uint8 array)."""
+        if self.render_mode is None:
+            return None
+        if not self._active and getattr(self, "_renderer", None) is None and self._k == 0:
+            raise RuntimeError("call reset() before render()")
+        from ..render import Renderer, Viewer, road_window
+
+        if getattr(self, "_renderer", None) is None:
+            self._renderer = Renderer(self.model.__name__.rsplit(".", 1)[-1])
+        i = self._k * self.integrator.points_per_step
+        road_z = self._batch.road_z[0]
+        spacing = 0.5 * float(self._batch.speeds[0]) * self.integrator.h
+        rgb = self._renderer.frame(self.params, self.get_state()["x"], float(road_z[i]),
+                                   road_window(road_z, spacing, i),
+                                   time_s=self._k * self.integrator.dt)  # fmt: skip
+        if self.render_mode == "human":
+            if getattr(self, "_viewer", None) is None:
+                self._viewer = Viewer(self.metadata["render_fps"])
+            self._viewer.show(rgb)
+            return None
+        return rgb
+
+    def close(self) -> None:
+        if getattr(self, "_viewer", None) is not None:
+            self._viewer.close()
+            self._viewer = None
+        super().close()
 
     def linear_model(self) -> LinearModel:
         """Linearisation of exactly what is simulated (see :class:`LinearModel`)."""

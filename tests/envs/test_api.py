@@ -224,3 +224,33 @@ def test_zero_action_on_flat_road_stays_at_equilibrium(env_id):
         obs, r, *_ = env.step(np.zeros(1))
     np.testing.assert_allclose(obs, 0.0, atol=1e-9)
     assert r == pytest.approx(0.0, abs=1e-12)
+
+
+def test_render_rgb_array_draws_the_mechanism(env_id):
+    env = make(env_id, render_mode="rgb_array", road=Bump(0.05, 1.0, start_m=0.2), speed=5.0)
+    env.reset(seed=0)
+    first = env.render()
+    for _ in range(10):
+        env.step(np.zeros(1))
+    later = env.render()
+    assert first.shape == later.shape and first.dtype == np.uint8 and first.shape[2] == 3
+    assert not np.array_equal(first, later)  # the drawing follows the state
+    with pytest.raises(ValueError, match="render_mode"):
+        make(env_id, render_mode="pixels")
+
+
+def test_info_loads_only_when_asked():
+    from macpherson_gym.models.mcpherson_loads import LOAD_NAMES, component_loads
+
+    env = make("macpherson_gym/McPherson-v0", info_loads=True, road=Flat())
+    env.reset(seed=0)
+    info = env.step(np.zeros(1))[4]
+    p = env.unwrapped.params
+    static = component_loads(np.zeros(4), 0.0, 0.0, 0.0, p)
+    for name in LOAD_NAMES:
+        assert info[name] == pytest.approx(float(static[name]), rel=1e-6, abs=1e-6)
+    plain = make("macpherson_gym/McPherson-v0", road=Flat())
+    plain.reset(seed=0)
+    assert not set(LOAD_NAMES) & set(plain.step(np.zeros(1))[4])
+    with pytest.raises(ValueError, match="info_loads"):
+        make("macpherson_gym/QuarterCar-v0", info_loads=True)

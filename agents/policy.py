@@ -78,7 +78,7 @@ class NumpyPolicy(Agent):
         if self.norm is not None:
             mean, var, eps, clip = self.norm
             x = np.clip((x - mean) / np.sqrt(var + eps), -clip, clip)
-        for w, b in zip(self.weights[:-1], self.biases[:-1]):
+        for w, b in zip(self.weights[:-1], self.biases[:-1], strict=False):
             x = self.activation(x @ w.T + b)
         y = x @ self.weights[-1].T + self.biases[-1]
         if self.squash == "tanh":
@@ -120,7 +120,9 @@ def _validate(data: dict[str, np.ndarray], source: str) -> None:
     if missing:
         raise PolicyFileError(f"{source}: missing keys {missing} of the policy schema")
     if str(_scalar(data["format"])) != FORMAT:
-        raise PolicyFileError(f"{source}: format must be {FORMAT!r}, got {_scalar(data['format'])!r}")
+        raise PolicyFileError(
+            f"{source}: format must be {FORMAT!r}, got {_scalar(data['format'])!r}"
+        )
     n = int(_scalar(data["n_layers"]))
     layers = [f"{p}{i}" for i in range(n) for p in "wb"]
     if n < 1 or any(k not in data for k in layers):

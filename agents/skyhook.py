@@ -48,7 +48,7 @@ def _cost(env: gym.Env, gain: float, alpha: float) -> float:
 
 
 def tune_gain(env: gym.Env, alpha: float) -> tuple[float, float]:
-    """Gain [N s/m] minimising the expected linear-model cost for a given ``alpha``; and the cost."""
+    """Gain [N s/m] minimising the expected linear-model cost at ``alpha``, and that cost."""
     res = minimize_scalar(
         lambda log_c: _cost(env, float(np.exp(log_c)), alpha),
         bounds=tuple(np.log(GAIN_RANGE)),

@@ -18,7 +18,7 @@ def pareto_figure(summaries: dict[str, list[dict]], frontier: dict[str, list[dic
     """Comfort (Wk RMS) against road holding (tyre load), both as ratios to passive over the
     ISO scenarios; marker area by travel ratio; the LQR frontier of swept handling weights."""
     fig, axes = plt.subplots(1, len(summaries), figsize=(6.5 * len(summaries), 5), squeeze=False)
-    for ax, (env_id, rows) in zip(axes[0], summaries.items()):
+    for ax, (env_id, rows) in zip(axes[0], summaries.items(), strict=False):
         names = dict.fromkeys(r["controller"] for r in rows)
         for name in names:
             x = iso_mean(rows, name, "acc_wk_rms")

@@ -38,7 +38,9 @@ class ActuatorConfig:
         if not isinstance(self.delay_steps, (int, np.integer)) or isinstance(
             self.delay_steps, bool
         ):
-            raise ValueError(f"delay_steps must be an integer in [0, 100], got {self.delay_steps!r}")
+            raise ValueError(
+                f"delay_steps must be an integer in [0, 100], got {self.delay_steps!r}"
+            )
         check_range("delay_steps", self.delay_steps, 0, 100)
         check_choice("mode", self.mode, MODES)
 

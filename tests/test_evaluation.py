@@ -12,7 +12,9 @@ def test_suite_is_versioned_and_complete():
     names = [s.name for s in SUITE]
     assert len(names) == len(set(names)) == 17
     assert {f"ISO-{c}@{v}" for c in "ABCD" for v in (10, 20, 30)} <= set(names)
-    assert {"bump-5cm@5", "bump-5cm@10", "bump-10cm@5", "pothole-5cm@10", "step-5cm@10"} <= set(names)
+    assert {"bump-5cm@5", "bump-5cm@10", "bump-10cm@5", "pothole-5cm@10", "step-5cm@10"} <= set(
+        names
+    )
 
 
 def test_evaluate_is_seeded_apart_from_training_and_repeatable():
@@ -26,7 +28,9 @@ def test_evaluate_is_seeded_apart_from_training_and_repeatable():
 
 def test_policy_and_factory_are_exclusive():
     with pytest.raises(ValueError, match="not both"):
-        evaluate(lambda o: np.zeros(1), "macpherson_gym/QuarterCar-v0", policy_factory=lambda e: None)
+        evaluate(
+            lambda o: np.zeros(1), "macpherson_gym/QuarterCar-v0", policy_factory=lambda e: None
+        )
 
 
 def test_rollout_records_and_cost_match_rewards():

@@ -17,7 +17,7 @@ def test_iso8608_welch_psd_lies_around_gd(road_class):
     ratio = pxx[1:] / gd
     # octave bands from 0.02 to 5 cycles/m, each band's mean within ±25 %
     edges = 0.02 * 2.0 ** np.arange(0, 9)
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in zip(edges[:-1], edges[1:], strict=False):
         band = (f[1:] >= lo) & (f[1:] < hi)
         assert 0.75 < ratio[band].mean() < 1.25, (lo, hi, ratio[band].mean())
 

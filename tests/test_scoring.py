@@ -38,5 +38,7 @@ def test_suite_is_mean_of_ratios_not_sum():
     suite = next(r for r in rows if r["controller"] == "lqr" and r["scenario"] == "suite")
     assert suite["cost_ratio"] == pytest.approx((0.5 + 0.9) / 2)
     assert suite["score"] == pytest.approx(1.0)
-    passive_suite = next(r for r in rows if r["controller"] == "passive" and r["scenario"] == "suite")
+    passive_suite = next(
+        r for r in rows if r["controller"] == "passive" and r["scenario"] == "suite"
+    )
     assert passive_suite["score"] == pytest.approx(0.0)

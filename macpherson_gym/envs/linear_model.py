@@ -47,10 +47,11 @@ class LinearModel:
 
     ``outputs[name] = (c, d_u, d_w)`` gives a physical output after a step, ``c x[k+1] +
     d_u u[k] + d_w w``, on the discrete state (the force after a step is a discrete state even
-    for an ideal actuator, so ``d_u`` is zero but for the effort term). ``terms[name]`` is the same for each reward
-    term's dimensionless quantity; the term is ``weights.<name> * quantity**2`` (so
-    :meth:`cost_matrices` gives the stage cost). ``c_obs`` maps ``x[k+1]`` to the observation (without
-    preview and noise; ``d_obs`` is zero).
+    for an ideal actuator, so ``d_u`` is zero but for the effort term). ``terms[name]`` is the
+    same for each reward term's dimensionless quantity; the term is
+    ``weights.<name> * quantity**2`` (so :meth:`cost_matrices` gives the stage cost).
+    ``c_obs`` maps ``x[k+1]`` to the observation (without preview and noise; ``d_obs`` is
+    zero).
     """
 
     state_names: tuple[str, ...]
@@ -141,14 +142,18 @@ def build_linear_model(
         return c, zeros_u, np.asarray(float(d_w))
 
     out_rows = {name: (c_m[i], d_m[i]) for i, name in enumerate(model.OUTPUT_NAMES)}
-    outputs = {k: row(out_rows[k][0], out_rows[k][1][0], out_rows[k][1][2]) for k in INVARIANT_OUTPUTS}
+    outputs = {
+        k: row(out_rows[k][0], out_rows[k][1][0], out_rows[k][1][2]) for k in INVARIANT_OUTPUTS
+    }
     outputs["actuator_force_n"] = row(np.zeros(nx), 1.0, 0.0)
     static_load = float(np.mean(params.static_tyre_load_n))
     terms = {
         "comfort": outputs["body_acc_mps2"],
         "handling": _scaled(outputs["dynamic_tyre_load_n"], 1.0 / static_load),
         "camber": outputs["camber_deg"],
-        "travel": _scaled(outputs["suspension_travel_m"], 1.0 / float(np.mean(params.travel_limit_m))),
+        "travel": _scaled(
+            outputs["suspension_travel_m"], 1.0 / float(np.mean(params.travel_limit_m))
+        ),
         "effort": (np.zeros(n), np.ones(1), np.asarray(0.0)),
     }
     if not has_camber:

@@ -30,10 +30,10 @@ def test_same_seed_same_rollout_bit_for_bit(env_id):
     a = rollout(make(env_id), 123, actions)
     b = rollout(make(env_id), 123, actions)
     c = rollout(make(env_id), 124, actions)
-    for (oa, ra, ia), (ob, rb, ib) in zip(a, b):
+    for (oa, ra, ia), (ob, rb, ib) in zip(a, b, strict=False):
         assert oa.tobytes() == ob.tobytes() and ra == rb
         assert ia["body_acc_mps2"] == ib["body_acc_mps2"]
-    assert any(oa.tobytes() != oc.tobytes() for (oa, _, _), (oc, _, _) in zip(a, c))
+    assert any(oa.tobytes() != oc.tobytes() for (oa, _, _), (oc, _, _) in zip(a, c, strict=False))
 
 
 def test_reward_is_sum_of_terms_and_terms_are_reported(env_id):
@@ -153,7 +153,7 @@ def test_get_set_state_replays_exactly(env_id):
     first = [env.step(np.array([-0.5]))[0] for _ in range(10)]
     env.unwrapped.set_state(state)
     second = [env.step(np.array([-0.5]))[0] for _ in range(10)]
-    assert all(np.array_equal(a, b) for a, b in zip(first, second))
+    assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=False))
     with pytest.raises(ValueError, match="x"):
         env.unwrapped.set_state({**state, "x": np.full_like(state["x"], np.nan)})
 

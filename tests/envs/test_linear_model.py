@@ -30,7 +30,9 @@ def test_discrete_model_predicts_the_step_and_the_observation(env_id, actuator):
     rng = np.random.default_rng(0)
     x = _discrete_state(env)
     n_q = env.unwrapped.model.VERTICAL_SHIFT.size
-    scale = np.concatenate([np.full(n_q, 1e-3), np.full(n_q, 1e-2), [10.0], np.full(x.size - 2 * n_q - 1, 1e-3)])
+    scale = np.concatenate(
+        [np.full(n_q, 1e-3), np.full(n_q, 1e-2), [10.0], np.full(x.size - 2 * n_q - 1, 1e-3)]
+    )
     # the quarter car is linear (RK4 error only); McPherson's linkage adds second-order terms,
     # whose share of the response scales with its amplitude (checked: 4x per doubling)
     tol = 1e-8 if "QuarterCar" in env_id else 1e-4
@@ -51,7 +53,9 @@ def test_cost_matrices_reproduce_the_reward(env_id, actuator):
     lm = env.unwrapped.linear_model()
     q, r, n = lm.cost_matrices()
     rng = np.random.default_rng(1)
-    rtol = 1e-9 if "QuarterCar" in env_id else 3e-3  # McPherson: second-order terms (checked: error halves with the amplitude)
+    rtol = (
+        1e-9 if "QuarterCar" in env_id else 3e-3
+    )  # McPherson: second-order terms (checked: error halves with the amplitude)
     for _ in range(40):
         u = np.array([rng.uniform(-0.01, 0.01)])
         _, reward, *_ = env.step(u)

@@ -36,7 +36,9 @@ def _record(env_id):
 def test_rollout_matches_stored_reference(env_id):
     path = _file(env_id)
     if not path.exists():
-        pytest.fail(f"no reference stored for {env_id}: run python -m tests.envs.test_reference_trajectory")
+        pytest.fail(
+            f"no reference stored for {env_id}: run python -m tests.envs.test_reference_trajectory"
+        )
     ref = np.load(path)
     got = _record(env_id)
     np.testing.assert_allclose(got["obs"], ref["obs"], rtol=1e-6, atol=1e-7)

@@ -63,7 +63,7 @@ def _fd_jacobians(model, params, eps=1e-6):
 def test_linearize_matches_finite_differences():
     p = qc.preset("swift").replace(ct=500.0)
     fd = _fd_jacobians(qc, p)
-    for analytic, numeric in zip(qc.linearize(p), fd):
+    for analytic, numeric in zip(qc.linearize(p), fd, strict=False):
         np.testing.assert_allclose(analytic, numeric, rtol=1e-6, atol=1e-6)
 
 

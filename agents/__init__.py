@@ -51,7 +51,7 @@ def make(name: str, env: gym.Env, **options: Any) -> Agent:
         if policy.obs_dim != env.observation_space.shape[0]:
             raise ValueError(
                 f"{path} expects observations of size {policy.obs_dim}, the env gives "
-                f"{env.observation_space.shape[0]} (make the env with {policy.env_kwargs})"
+                f"{env.observation_space.shape[0]} (make the env with {policy.env_options})"
             )
         return policy
     raise ValueError(f"unknown agent {name!r}; choose from {NAMES}")

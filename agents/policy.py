@@ -35,10 +35,19 @@ import numpy as np
 
 from .base import Agent
 
-__all__ = ["FORMAT", "PolicyFileError", "NumpyPolicy", "save_policy", "load_policy"]
+__all__ = [
+    "FORMAT",
+    "DISTRIBUTION_KEYS",
+    "PolicyFileError",
+    "NumpyPolicy",
+    "save_policy",
+    "load_policy",
+]
 
 FORMAT = "macpherson_gym.policy/1"
 ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
+#: env options that describe the episodes a policy was trained on, not the env it needs
+DISTRIBUTION_KEYS = ("road", "speed", "duration_s", "randomize")
 REQUIRED = ("format", "env_id", "env_kwargs", "activation", "n_layers", "squash",
             "action_low", "action_high")  # fmt: skip
 
@@ -58,6 +67,10 @@ class NumpyPolicy(Agent):
         self.algo = str(_scalar(arrays["algo"])) if "algo" in arrays else "rl"
         self.name = self.algo
         self.env_kwargs: dict[str, Any] = json.loads(str(_scalar(arrays["env_kwargs"])))
+        #: the options an env needs to run this policy: ``env_kwargs`` less the training
+        #: distribution (:data:`DISTRIBUTION_KEYS`), which an evaluation sets itself
+        self.env_options = {k: v for k, v in self.env_kwargs.items()
+                            if k not in DISTRIBUTION_KEYS}  # fmt: skip
         self.env_id = str(self.meta["env_id"])
         n_layers = int(_scalar(arrays["n_layers"]))
         self.weights = [np.asarray(arrays[f"w{i}"], float) for i in range(n_layers)]

@@ -59,7 +59,7 @@ def controllers(env_id: str, args: argparse.Namespace, log: Callable[[str], None
         for path in paths:
             policy = agents.policy.load_policy(path)
             name = algo + path.stem[len(base.stem):]
-            out.append(Controller(name, lambda env, p=policy: p, dict(policy.env_kwargs)))
+            out.append(Controller(name, lambda env, p=policy: p, dict(policy.env_options)))
     return out
 
 

@@ -38,6 +38,7 @@ __all__ = [
     "load_hyperparams",
     "resolve",
     "parse_overrides",
+    "env_wrappers",
 ]
 
 HYPERPARAMS_DIR = pathlib.Path(__file__).resolve().parent / "hyperparams"
@@ -47,9 +48,10 @@ ALLOWED_NAMES = {
     for prefix in ("nn.", "th.nn.", "torch.nn.")
     for name in ("Tanh", "ReLU")
 }
+#: Modules whose wrappers ``env_wrapper`` may name (importing anything else could run code).
+WRAPPER_MODULES = ("macpherson_gym.wrappers",)
 #: rl-zoo3 keys that this trainer does not implement (rl-zoo3 itself does).
 UNSUPPORTED = (
-    "env_wrapper",
     "vec_env_wrapper",
     "callback",
     "frame_stack",
@@ -175,6 +177,8 @@ class Hyperparams:
     normalize: dict[str, Any] | None  # VecNormalize options; None: no normalisation
     env_kwargs: dict[str, Any]
     algo_kwargs: dict[str, Any] = field(default_factory=dict)  # to the SB3 constructor
+    #: ``env_wrapper``: (class, keyword arguments), applied in order to each training env
+    env_wrappers: list[tuple[type, dict[str, Any]]] = field(default_factory=list)
 
 
 def resolve(algo_class: type, raw: dict[str, Any]) -> Hyperparams:
@@ -195,7 +199,7 @@ def resolve(algo_class: type, raw: dict[str, Any]) -> Hyperparams:
     kwargs = {
         k: v
         for k, v in raw.items()
-        if k not in ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
+        if k not in ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper")
     }
     known = set(inspect.signature(algo_class).parameters) - {"policy", "env"}
     unknown = sorted(set(kwargs) - known)
@@ -216,7 +220,34 @@ def resolve(algo_class: type, raw: dict[str, Any]) -> Hyperparams:
         normalize=normalize,
         env_kwargs=dict(raw.get("env_kwargs") or {}),
         algo_kwargs=kwargs,
+        env_wrappers=env_wrappers(raw.get("env_wrapper")),
     )
+
+
+def env_wrappers(value: Any) -> list[tuple[type, dict[str, Any]]]:
+    """rl-zoo3's ``env_wrapper``: a dotted class name, or a list of names and
+    ``{name: kwargs}`` entries; only classes of :data:`WRAPPER_MODULES` are allowed."""
+    import importlib
+
+    import gymnasium as gym
+
+    if value is None:
+        return []
+    out = []
+    for item in value if isinstance(value, list) else [value]:
+        name, kwargs = next(iter(item.items())) if isinstance(item, dict) else (item, {})
+        module, _, cls_name = str(name).rpartition(".")
+        if module not in WRAPPER_MODULES:
+            raise ValueError(
+                f"env_wrapper {name!r}: only wrappers of {WRAPPER_MODULES} are allowed"
+            )
+        cls = getattr(importlib.import_module(module), cls_name, None)
+        if not (isinstance(cls, type) and issubclass(cls, gym.Wrapper)):
+            raise ValueError(f"env_wrapper {name!r} is not a gymnasium wrapper of {module}")
+        if not isinstance(kwargs, dict):
+            raise ValueError(f"env_wrapper {name!r}: its options must be a dict, got {kwargs!r}")
+        out.append((cls, dict(kwargs or {})))
+    return out
 
 
 def _linear_schedule(key: str, text: str):

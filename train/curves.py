@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from train.callbacks import read_evaluations
-from train.envs import baseline_levels
+from train.envs import baseline_levels, run_wrappers
 from train.export import read_run
 
 __all__ = ["Curve", "collect", "draw", "table", "main"]
@@ -42,12 +42,14 @@ class Curve:
         self.env_id, self.algo, self.seed = config["env_id"], config["algo"], config["seed"]
         self.env_kwargs: dict[str, Any] = config["env_kwargs"]
         self.eval_seeds: list[int] = config["eval_seeds"]
+        self.wrapper = json.dumps(config["hyperparams"].get("env_wrapper"), sort_keys=True)
+        self.wrappers = run_wrappers(config)
         self.timesteps, self.cost = read_evaluations(run_dir / "eval" / "evaluations.npz")
 
     @property
     def group(self) -> tuple[str, str]:
-        """Runs drawn together: same env id and env options."""
-        return self.env_id, json.dumps(self.env_kwargs, sort_keys=True)
+        """Runs drawn together: same env id, env options and env wrappers (the cost measure)."""
+        return self.env_id, json.dumps(self.env_kwargs, sort_keys=True), self.wrapper
 
 
 def collect(run_dirs: list[pathlib.Path]) -> dict[tuple[str, str], list[Curve]]:
@@ -73,7 +75,15 @@ def levels(curves: list[Curve]) -> dict[str, float]:
     seeds = curves[0].eval_seeds
     if any(c.eval_seeds != seeds for c in curves):
         raise ValueError(f"runs of {curves[0].group} were evaluated on different episodes")
-    return baseline_levels(curves[0].env_id, curves[0].env_kwargs, seeds)
+    return baseline_levels(curves[0].env_id, curves[0].env_kwargs, seeds, curves[0].wrappers)
+
+
+def title(key: tuple[str, str, str]) -> str:
+    """Panel title: the env and its observation options (the training distribution is in the
+    run's ``config.yml``)."""
+    options = json.loads(key[1])
+    shown = [f"{k}={options[k]}" for k in ("preview", "observation") if k in options]
+    return " ".join([key[0].split("/")[-1], *shown])
 
 
 def draw(groups: dict, group_levels: dict, out: pathlib.Path) -> None:
@@ -98,10 +108,10 @@ def draw(groups: dict, group_levels: dict, out: pathlib.Path) -> None:
             ax.axhline(cost, color=color, linestyle=style, label=f"{name} {cost:.3f}")
         top = 1.5 * group_levels[key]["passive"]
         ax.set_ylim(0.9 * min([*group_levels[key].values(), *(c.cost.min() for c in curves)]), top)
-        options = "" if key[1] == "{}" else f" {key[1]}"
-        ax.set_title(f"{key[0].split('/')[-1]}{options}", fontsize=10)
+        ax.set_title(title(key), fontsize=10)
         ax.set_xlabel("timesteps")
-        ax.set_ylabel("cost (mean -reward per step)")
+        relative = "PassiveRelativeReward" in key[2]
+        ax.set_ylabel("cost / passive, per episode" if relative else "cost, mean -reward per step")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()

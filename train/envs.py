@@ -10,7 +10,7 @@ the same at every evaluation.
 from __future__ import annotations
 
 import pathlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any
 
@@ -38,6 +38,7 @@ __all__ = [
     "episode_costs",
     "baseline_levels",
     "run_metrics",
+    "run_wrappers",
 ]
 
 EVAL_SEED_BASE = 2_000_000
@@ -80,8 +81,13 @@ class EpisodeSeeds(gym.Wrapper):
         return self.env.reset(seed=seed, options=options)
 
 
-def _make(env_id: str, env_kwargs: dict[str, Any]) -> gym.Env:
-    return gym.make(env_id, **env_kwargs)
+def _make(
+    env_id: str, env_kwargs: dict[str, Any], wrappers: Sequence[tuple[type, dict]] = ()
+) -> gym.Env:
+    env = gym.make(env_id, **env_kwargs)
+    for cls, kwargs in wrappers:
+        env = cls(env, **kwargs)
+    return env
 
 
 def make_train_env(
@@ -90,18 +96,23 @@ def make_train_env(
     env_kwargs: dict[str, Any],
     monitor_file: pathlib.Path,
     vec: str = "dummy",
+    wrappers: Sequence[tuple[type, dict]] = (),
 ) -> VecEnv:
     """``n_envs`` training envs in an SB3 vector env, episode statistics in ``monitor_file``.
 
     ``vec`` is ``"dummy"`` (one process), ``"subproc"`` (one process per env) or ``"native"``
     (the library's batched vector env through its SB3 adapter, see :func:`native_vec_env`).
+    ``wrappers`` (the YAML's ``env_wrapper``, as :class:`train.config.Hyperparams` holds it)
+    wrap each env in order; the episode statistics are those of the wrapped reward.
     """
     if vec not in VEC_KINDS:
         raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
     if vec == "native":
+        if wrappers:
+            raise ValueError("--vec native runs the batched env itself: no env_wrapper with it")
         venv = native_vec_env(env_id, n_envs, env_kwargs)
     else:
-        fns: list[Callable[[], gym.Env]] = [partial(_make, env_id, env_kwargs)] * n_envs
+        fns: list[Callable[[], gym.Env]] = [partial(_make, env_id, env_kwargs, wrappers)] * n_envs
         venv = SubprocVecEnv(fns) if vec == "subproc" else DummyVecEnv(fns)
     monitor_file.parent.mkdir(parents=True, exist_ok=True)
     return VecMonitor(venv, str(monitor_file))
@@ -125,12 +136,27 @@ def native_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any]) -> VecE
     return adapter.make_vec_env(env_id, n_envs, **env_kwargs)
 
 
-def make_eval_env(env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> VecEnv:
+def make_eval_env(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seeds: list[int],
+    wrappers: Sequence[tuple[type, dict]] = (),
+) -> VecEnv:
     """One env that plays the fixed evaluation episodes ``seeds`` in order, over and over.
 
-    Wrapped like the training envs (VecMonitor), as SB3's normalisation sync requires.
+    Wrapped like the training envs (``wrappers``, then VecMonitor, as SB3's normalisation sync
+    requires), so that an evaluation measures what training optimises (as in rl-zoo3).
     """
-    return VecMonitor(DummyVecEnv([lambda: EpisodeSeeds(_make(env_id, env_kwargs), seeds)]))
+    return VecMonitor(
+        DummyVecEnv([lambda: EpisodeSeeds(_make(env_id, env_kwargs, wrappers), seeds)])
+    )
+
+
+def run_wrappers(config: dict[str, Any]) -> list[tuple[type, dict]]:
+    """The env wrappers of a run (its YAML's ``env_wrapper``) from its ``config.yml``."""
+    from train.config import env_wrappers
+
+    return env_wrappers(config["hyperparams"].get("env_wrapper"))
 
 
 def normalize(
@@ -153,21 +179,31 @@ def normalize(
 
 
 def episode_costs(
-    factory: Callable[[gym.Env], Any], env_id: str, env_kwargs: dict[str, Any], seeds: list[int]
+    factory: Callable[[gym.Env], Any],
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seeds: list[int],
+    wrappers: Sequence[tuple[type, dict]] = (),
 ) -> np.ndarray:
     """Cost (mean ``-reward`` per step) on each episode of ``seeds``, torch-free; ``(len(seeds),)``.
 
     ``factory(env)`` builds the policy for the env (e.g. ``lambda env: agents.make("lqr", env)``);
-    the episodes are those of :func:`make_eval_env` with the same seeds.
+    the episodes are those of :func:`make_eval_env` with the same seeds and ``wrappers`` (with
+    :class:`~macpherson_gym.wrappers.PassiveRelativeReward` the cost is the ratio to passive).
     """
     from macpherson_gym.evaluation import rollout
 
-    env = _make(env_id, env_kwargs)
+    env = _make(env_id, env_kwargs, wrappers)
     agent = factory(env)
     return np.array([-np.mean(rollout(env, agent, seed=s)["reward"]) for s in seeds])
 
 
-def baseline_levels(env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> dict[str, float]:
+def baseline_levels(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    seeds: list[int],
+    wrappers: Sequence[tuple[type, dict]] = (),
+) -> dict[str, float]:
     """Mean cost of passive and LQR (and preview LQR with ``preview``) on the episodes ``seeds``.
 
     LQR needs the full state (``observation="state"``); with sensors only passive is given.
@@ -181,7 +217,7 @@ def baseline_levels(env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -
             names.append("lqr_preview")
     out = {}
     for name in names:
-        costs = episode_costs(partial(agents.make, name), env_id, env_kwargs, seeds)
+        costs = episode_costs(partial(agents.make, name), env_id, env_kwargs, seeds, wrappers)
         out[name] = float(np.mean(costs))
     return out
 
@@ -193,8 +229,9 @@ def run_metrics(run_dir: pathlib.Path, config: dict, session: dict[str, Any]) ->
     from train.callbacks import read_evaluations
 
     env_id, env_kwargs, seeds = config["env_id"], config["env_kwargs"], config["eval_seeds"]
+    wrappers = run_wrappers(config)
     policy = load_policy(run_dir / "policy.npz")
-    costs = episode_costs(lambda env: policy, env_id, env_kwargs, seeds)
+    costs = episode_costs(lambda env: policy, env_id, env_kwargs, seeds, wrappers)
     out = {"env_id": env_id, "algo": config["algo"], "seed": config["seed"],
            "env_kwargs": env_kwargs, **session, "eval_seeds": seeds,
            "eval_costs": [float(c) for c in costs], "eval_cost_mean": float(np.mean(costs)),
@@ -203,5 +240,5 @@ def run_metrics(run_dir: pathlib.Path, config: dict, session: dict[str, Any]) ->
     if log.is_file():
         steps, cost = read_evaluations(log)
         out.update(best_eval_cost=float(cost.min()), best_eval_timesteps=int(steps[cost.argmin()]))
-    out["levels"] = baseline_levels(env_id, env_kwargs, seeds)
+    out["levels"] = baseline_levels(env_id, env_kwargs, seeds, wrappers)
     return out

@@ -55,11 +55,17 @@ def default_run_dir(
 ) -> pathlib.Path:
     """``runs/<env>_<algo>[_<option><value>...]_s<seed>``, e.g. ``runs/mcpherson_v0_ppo_s0``.
 
+    The tags are the command line's ``--env-kwargs`` (the YAML's own ``env_kwargs`` are the
+    default training setting and add none); an option with a list or dict value adds its name.
+
     >>> default_run_dir("macpherson_gym/McPherson-v0", "sac", 2, {"preview": 50}).as_posix()
     'runs/mcpherson_v0_sac_preview50_s2'
     """
     short = env_id.split("/")[-1].replace("-", "_").lower()
-    tags = "".join(f"_{k}{v}" for k, v in sorted((env_kwargs or {}).items()))
+    tags = "".join(
+        f"_{k}" if isinstance(v, (dict, list, tuple)) else f"_{k}{v}"
+        for k, v in sorted((env_kwargs or {}).items())
+    )
     tags = re.sub(r"[^A-Za-z0-9_.-]", "", tags)
     return pathlib.Path("runs") / f"{short}_{algo}{tags}_s{seed}"
 
@@ -132,7 +138,7 @@ def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
         raw["env_kwargs"] = dict(env_kwargs)
     cfg.resolve(ALGOS[args.algo], raw)  # fail early on bad hyperparameters
     gym.make(args.env, **env_kwargs).close()  # and on bad env options
-    run_dir = args.run_dir or default_run_dir(args.env, args.algo, seed, env_kwargs)
+    run_dir = args.run_dir or default_run_dir(args.env, args.algo, seed, args.env_kwargs)
     if (run_dir / "config.yml").exists():
         raise SystemExit(f"{run_dir} already holds a run: --resume {run_dir}, or another --run-dir")
     n_eval = 5 if args.eval_episodes is None else args.eval_episodes
@@ -208,11 +214,13 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
     env_id, env_kwargs, seeds = config["env_id"], config["env_kwargs"], config["eval_seeds"]
     stats = cb.companions(checkpoint)[0] if checkpoint is not None else None
     venv = envs.make_train_env(
-        env_id, hp.n_envs, env_kwargs, run_dir / "monitor" / f"train_{segment}", args.vec
-    )
+        env_id, hp.n_envs, env_kwargs, run_dir / "monitor" / f"train_{segment}", args.vec,
+        hp.env_wrappers,
+    )  # fmt: skip
     venv = envs.normalize(venv, hp.normalize, stats, training=True)
     eval_env = envs.normalize(
-        envs.make_eval_env(env_id, env_kwargs, seeds), hp.normalize, None, training=False
+        envs.make_eval_env(env_id, env_kwargs, seeds, hp.env_wrappers), hp.normalize, None,
+        training=False,
     )
     model = build_model(config, run_dir, venv, checkpoint, hp)
     if checkpoint is not None:

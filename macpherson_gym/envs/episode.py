@@ -15,6 +15,7 @@ from .. import sim
 from .._validation import check_choice, reject_unknown
 from ..models.kernel_support import OUTPUTS
 from ..rewards import BUMP_STOP_SCALE_M, TERMS
+from ..road_spec import road_from_spec
 from . import step_kernel
 from .observation import PREVIEW_SCALE_M
 
@@ -77,7 +78,18 @@ class EpisodeBatch:
         self.floats = np.zeros((n, columns["info"] + step_kernel.N_INFO))
         self.ints = np.zeros((n, 5), dtype=np.int64)
         self.road = np.zeros((n, 2, n_grid), dtype=road_dtype)
-        # views of the kernel's arrays (see step_kernel)
+        self._layout = (n_state, columns)
+        self._bind_views()
+        self.packed[:] = env.nominal_params.packed
+        self.params: list[Any] = [env.nominal_params] * n
+        self.roads: list[Any] = [None] * n
+        self.speeds = np.zeros(n)
+        #: Arguments of the step kernels, in order.
+        self.kernel_args = (_config(env, columns), self.floats, self.ints, self.road)
+
+    def _bind_views(self) -> None:
+        """Named views of the kernel's arrays (see step_kernel)."""
+        n_state, columns = self._layout
         self.state = self.floats[:, :n_state]
         self.packed = self.floats[:, n_state : columns["action"]]
         self.actions = self.floats[:, columns["action"]]
@@ -87,12 +99,11 @@ class EpisodeBatch:
         self.flags = self.ints[:, step_kernel.I_FAILURE : step_kernel.I_TRUNCATED + 1]
         self.mode = self.ints[:, step_kernel.I_MODE]
         self.road_z, self.road_zd = self.road[:, 0], self.road[:, 1]
-        self.packed[:] = env.nominal_params.packed
-        self.params: list[Any] = [env.nominal_params] * n
-        self.roads: list[Any] = [None] * n
-        self.speeds = np.zeros(n)
-        #: Arguments of the step kernels, in order.
-        self.kernel_args = (_config(env, columns), self.floats, self.ints, self.road)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # a copy or unpickled batch gets views of its own arrays, not copies of the original's
+        self.__dict__.update(state)
+        self._bind_views()
 
     def start(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None) -> None:
         """Draw episode ``i`` from ``rng`` (speed, parameters, road) and mark it for the kernel.
@@ -102,8 +113,7 @@ class EpisodeBatch:
         env = self.env
         options = dict(options or {})
         reject_unknown("reset option", options, RESET_OPTIONS)
-        road = options.get("road", env.road)
-        env._check_road(road, "options['road']")
+        road = road_from_spec(options.get("road", env.road), "options['road']")
         lo, hi = env._check_speed(options.get("speed", env.speed), "options['speed']")
         speed = float(rng.uniform(lo, hi)) if hi > lo else lo
         nominal = env.nominal_params

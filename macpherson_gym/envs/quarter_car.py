@@ -96,7 +96,8 @@ class QuarterCarEnv(SuspensionEnv):
     ## Arguments
     ``gym.make("macpherson_gym/QuarterCar-v0", **options)`` with keyword options:
     ``preset`` or ``params`` (:class:`~macpherson_gym.models.quarter_car.QuarterCarParams`),
-    ``road`` (default ``Mix()``), ``speed`` (m/s, or a (low, high) range; default (10, 30)),
+    ``road`` (default ``Mix()``; a road, or a spec dict as in :mod:`~macpherson_gym.road_spec`),
+    ``speed`` (m/s, or a (low, high) range; default (10, 30)),
     ``dt`` (0.01 s), ``substeps`` (4), ``duration_s`` (10), ``actuator``
     (:class:`~macpherson_gym.actuator.ActuatorConfig`, a dict of its fields, or
     ``"semi_active"``), ``observation`` (``"state"`` | ``"sensors"``), ``preview`` (0),

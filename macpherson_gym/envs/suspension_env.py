@@ -25,6 +25,7 @@ from ..actuator import make_actuator
 from ..models.kernel_support import OUTPUTS
 from ..models.model_kernel import evaluate_rows
 from ..rewards import TERMS, RewardWeights, make_weights
+from ..road_spec import road_from_spec
 from ..roads import Mix, Road
 from .episode import FAILURE_ACC_MPS2, FAILURE_TRAVEL_FACTOR, RESET_OPTIONS, EpisodeBatch
 from .observation import channels, observation_names
@@ -75,7 +76,7 @@ class SuspensionEnv(gym.Env):
         *,
         preset: str | None = None,
         params: Any = None,
-        road: Road | None = None,
+        road: Road | Mapping[str, Any] | None = None,
         speed: float | tuple[float, float] = (10.0, 30.0),
         dt: float = 0.01,
         substeps: int = 4,
@@ -93,8 +94,7 @@ class SuspensionEnv(gym.Env):
         if unknown:
             reject_unknown("env option", unknown, self._option_names())
         self.nominal_params = self._resolve_params(preset, params)
-        self.road = road if road is not None else Mix()
-        self._check_road(self.road, "road")
+        self.road = road_from_spec(road) if road is not None else Mix()
         self.speed = self._check_speed(speed, "speed")
         self.integrator = sim.Integrator(dt=dt, substeps=substeps)
         check_range("duration_s", duration_s, dt, 3600.0)
@@ -131,15 +131,23 @@ class SuspensionEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.params = self.nominal_params
         self._batch = EpisodeBatch(self, 1)
-        self._kernel_args = self._batch.kernel_args
-        # this env's rows of the kernel's arrays (views), bound once for a lean step()
-        self._actions, self._ints_row = self._batch.actions, self._batch.ints[0]
-        self._info_row, self._obs_row = self._batch.info[0], self._batch.obs[0]
+        self._bind_rows()
         self._info_keys = INFO_KEYS + self.info_extra
         self._pick_info = operator.itemgetter(*info_indices(self._info_keys))
         self._noisy = bool(self.sensor_noise) and observation == "sensors"
         self._active = False  # an episode is running (reset done, no failure since)
         self._last_obs = np.zeros(n_obs, np.float32)
+
+    def _bind_rows(self) -> None:
+        # this env's rows of the kernel's arrays (views), bound once for a lean step()
+        self._kernel_args = self._batch.kernel_args
+        self._actions, self._ints_row = self._batch.actions, self._batch.ints[0]
+        self._info_row, self._obs_row = self._batch.info[0], self._batch.obs[0]
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # copy.deepcopy and pickle: rebind the row views to the copy's own arrays
+        self.__dict__.update(state)
+        self._bind_rows()
 
     # ------------------------------------------------------------------ configuration
     @classmethod
@@ -158,11 +166,6 @@ class SuspensionEnv(gym.Env):
         if not isinstance(params, expected):
             raise ValueError(f"params must be a {expected.__name__}, got {type(params).__name__}")
         return params
-
-    @staticmethod
-    def _check_road(road: Any, name: str) -> None:
-        if not isinstance(road, Road):
-            raise ValueError(f"{name} must be a road from macpherson_gym.roads, got {road!r}")
 
     @staticmethod
     def _check_speed(speed: Any, name: str) -> tuple[float, float]:

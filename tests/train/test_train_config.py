@@ -83,7 +83,7 @@ def test_resolve_rejects_unknown_and_unsupported_keys():
     with pytest.raises(ValueError, match="unknown PPO hyperparameters"):
         cfg.resolve(PPO, {"n_timesteps": 10, "n_stepz": 8})
     with pytest.raises(ValueError, match="not supported"):
-        cfg.resolve(PPO, {"n_timesteps": 10, "env_wrapper": "x"})
+        cfg.resolve(PPO, {"n_timesteps": 10, "frame_stack": 4})
     with pytest.raises(ValueError, match="lin_"):
         cfg.resolve(PPO, {"n_timesteps": 10, "learning_rate": "exp_1e-3"})
     with pytest.raises(ValueError, match="no hyperparameters"):
@@ -131,3 +131,17 @@ def test_module_examples_run():
 
     for module in (cfg, train.train):
         assert doctest.testmod(module).failed == 0, module.__name__
+
+
+def test_env_wrapper_forms_and_safety():
+    from macpherson_gym.wrappers import PassiveRelativeReward
+
+    name = "macpherson_gym.wrappers.PassiveRelativeReward"
+    for value, kwargs in ((name, {}), ([{name: {"min_cost": 0.1}}], {"min_cost": 0.1})):
+        hp = cfg.resolve(PPO, {"n_timesteps": 10, "env_wrapper": value})
+        assert hp.env_wrappers == [(PassiveRelativeReward, kwargs)]
+        assert "env_wrapper" not in hp.algo_kwargs
+    with pytest.raises(ValueError, match="only wrappers of"):
+        cfg.resolve(PPO, {"n_timesteps": 10, "env_wrapper": "os.system"})
+    with pytest.raises(ValueError, match="not a gymnasium wrapper"):
+        cfg.resolve(PPO, {"n_timesteps": 10, "env_wrapper": "macpherson_gym.wrappers.copy"})

@@ -1,0 +1,94 @@
+"""Gymnasium wrappers for training on the benchmark's own measure.
+
+:class:`PassiveRelativeReward` divides every reward by the passive car's mean cost on the same
+episode, so that an episode's return is ``-T`` times its cost ratio to passive, the quantity the
+comparison suite averages over scenarios (:func:`macpherson_gym.scoring.suite_summary`).
+
+Without it, the per-step cost of an ISO 8608 road grows with its roughness (about fourfold per
+class, and with speed), so a policy gradient is ruled by the roughest episodes and smooth roads
+are learnt last; with it, every episode counts by its relative improvement. For the linear
+quarter car the optimum is unchanged (LQR is optimal on every road scale at once).
+
+Examples
+--------
+>>> import gymnasium as gym
+>>> import macpherson_gym
+>>> env = PassiveRelativeReward(gym.make("macpherson_gym/QuarterCar-v0"))
+>>> _, info = env.reset(seed=0)
+>>> total = 0.0
+>>> while True:
+...     _, r, terminated, truncated, _ = env.step(env.action_space.sample() * 0.0)
+...     total += r
+...     if terminated or truncated:
+...         break
+>>> round(-total / 1000, 6)  # the passive car's own cost ratio
+1.0
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from ._validation import check_range
+
+__all__ = ["PassiveRelativeReward", "passive_episode_cost"]
+
+
+def passive_episode_cost(env: gym.Env) -> float:
+    """Mean cost (``-reward`` per step) of the passive car on the episode ``env`` has just reset.
+
+    The episode is played on a copy of the unwrapped env (zero actuator command to its end), so
+    ``env`` itself, its random generator included, is untouched.
+    """
+    sim = copy.deepcopy(env.unwrapped)
+    zero = np.zeros(sim.action_space.shape, sim.action_space.dtype)
+    total, n = 0.0, 0
+    while True:
+        _, reward, terminated, truncated, _ = sim.step(zero)
+        total, n = total - float(reward), n + 1
+        if terminated or truncated:
+            return total / n
+
+
+class PassiveRelativeReward(gym.Wrapper):
+    """Reward divided by the passive car's mean cost on the same episode.
+
+    At each reset the passive car drives the episode's road first (on a copy of the env,
+    :func:`passive_episode_cost`, about 1 % of a PPO step's time); each step's reward is then
+    ``reward / max(passive cost, min_cost)``. ``info["passive_cost"]`` holds the divisor.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A macpherson-gym env (or a wrapper of one).
+    min_cost : float
+        Floor of the divisor [cost per step], for roads where the passive car costs almost
+        nothing (a flat road); in (0, 1e3], default 0.01.
+
+    Raises
+    ------
+    ValueError
+        If ``min_cost`` is out of range.
+    """
+
+    def __init__(self, env: gym.Env, min_cost: float = 0.01) -> None:
+        super().__init__(env)
+        check_range("min_cost", min_cost, 0.0, 1e3, low_open=True)
+        self.min_cost = float(min_cost)
+        self.passive_cost = 1.0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.passive_cost = max(passive_episode_cost(self.env), self.min_cost)
+        info["passive_cost"] = self.passive_cost
+        return obs, info
+
+    def step(self, action: Any):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        info["passive_cost"] = self.passive_cost
+        scaled: SupportsFloat = float(reward) / self.passive_cost
+        return obs, scaled, terminated, truncated, info

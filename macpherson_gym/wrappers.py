@@ -1,9 +1,12 @@
-"""Gymnasium wrappers for training on the benchmark's own measure.
+"""Gymnasium wrappers for training: the episode distribution and the benchmark's own measure.
+
+:class:`RoadDistribution` sets the road and speed of every episode (as ``reset`` options), so a
+training distribution can be named in an rl-zoo3 ``env_wrapper`` entry (rl-zoo3 takes env
+options only on its command line).
 
 :class:`PassiveRelativeReward` divides every reward by the passive car's mean cost on the same
 episode, so that an episode's return is ``-T`` times its cost ratio to passive, the quantity the
 comparison suite averages over scenarios (:func:`macpherson_gym.scoring.suite_summary`).
-
 Without it, the per-step cost of an ISO 8608 road grows with its roughness (about fourfold per
 class, and with speed), so a policy gradient is ruled by the roughest episodes and smooth roads
 are learnt last; with it, every episode counts by its relative improvement. For the linear
@@ -13,8 +16,12 @@ Examples
 --------
 >>> import gymnasium as gym
 >>> import macpherson_gym
->>> env = PassiveRelativeReward(gym.make("macpherson_gym/QuarterCar-v0"))
+>>> env = gym.make("macpherson_gym/QuarterCar-v0")
+>>> env = RoadDistribution(env, road={"type": "ISO8608", "road_class": "D"}, speed=[5, 30])
+>>> env = PassiveRelativeReward(env)
 >>> _, info = env.reset(seed=0)
+>>> info["road"], 5 <= info["speed_mps"] <= 30
+(ISO8608(road_class='D', n_min=0.01, n_max=10.0, max_frequency_hz=50.0, length_m=inf), True)
 >>> total = 0.0
 >>> while True:
 ...     _, r, terminated, truncated, _ = env.step(env.action_space.sample() * 0.0)
@@ -34,8 +41,40 @@ import gymnasium as gym
 import numpy as np
 
 from ._validation import check_range
+from .road_spec import road_from_spec
 
-__all__ = ["PassiveRelativeReward", "passive_episode_cost"]
+__all__ = ["RoadDistribution", "PassiveRelativeReward", "passive_episode_cost"]
+
+
+class RoadDistribution(gym.Wrapper):
+    """Every episode on ``road`` at a speed from ``speed``, unless ``reset`` options say otherwise.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        A macpherson-gym env (or a wrapper of one).
+    road : Road or dict, optional
+        A road or a spec (:func:`~macpherson_gym.road_spec.road_from_spec`); None: the env's.
+    speed : float or (float, float), optional
+        Speed [m/s] or a uniform range; None: the env's.
+
+    Raises
+    ------
+    ValueError
+        On an invalid road spec or speed (checked here, not at the first reset).
+    """
+
+    def __init__(self, env: gym.Env, road: Any = None, speed: Any = None) -> None:
+        super().__init__(env)
+        self.options: dict[str, Any] = {}
+        if road is not None:
+            self.options["road"] = road_from_spec(road)
+        if speed is not None:
+            core = env.unwrapped
+            self.options["speed"] = core._check_speed(speed, "speed")  # type: ignore[attr-defined]
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        return self.env.reset(seed=seed, options={**self.options, **(options or {})})
 
 
 def passive_episode_cost(env: gym.Env) -> float:

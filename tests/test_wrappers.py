@@ -9,7 +9,7 @@ import pytest
 import agents
 import macpherson_gym  # noqa: F401
 from macpherson_gym.evaluation import rollout
-from macpherson_gym.wrappers import PassiveRelativeReward
+from macpherson_gym.wrappers import PassiveRelativeReward, RoadDistribution
 
 ENV_IDS = ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0"]
 
@@ -66,3 +66,20 @@ def test_deepcopy_of_a_running_env_continues_identically(env_id):
         a, b = env.step(np.full(1, -0.1, np.float32)), twin.step(np.full(1, -0.1, np.float32))
         assert np.array_equal(a[0], b[0]) and a[1:4] == b[1:4]
     assert a[3] and b[3]  # both truncate at the end of the episode
+
+
+def test_road_distribution_equals_the_env_options():
+    spec = {"type": "Mix", "classes": ["D"], "event_probability": 1.0}
+    plain = gym.make("macpherson_gym/QuarterCar-v0", road=spec, speed=(5.0, 30.0))
+    wrapped = RoadDistribution(gym.make("macpherson_gym/QuarterCar-v0"), road=spec, speed=[5, 30])
+    for seed in (0, 1):
+        a, ia = plain.reset(seed=seed)
+        b, ib = wrapped.reset(seed=seed)
+        assert np.array_equal(a, b) and ia["road"] == ib["road"]
+        assert ia["speed_mps"] == ib["speed_mps"]
+    _, info = wrapped.reset(seed=0, options={"speed": 7.0})  # the caller's options win
+    assert info["speed_mps"] == 7.0
+    with pytest.raises(ValueError, match="speed"):
+        RoadDistribution(gym.make("macpherson_gym/QuarterCar-v0"), speed=[30, 5])
+    with pytest.raises(ValueError, match="type"):
+        RoadDistribution(gym.make("macpherson_gym/QuarterCar-v0"), road={"type": "Hill"})

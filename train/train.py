@@ -95,7 +95,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument(
         "--eval-freq", type=int, default=20_000, help="timesteps between evaluations (0: none)"
     )
-    p.add_argument("--eval-episodes", type=int, help="fixed evaluation episodes (default 5)")
+    p.add_argument("--eval-episodes", type=int, help="fixed evaluation episodes (default 20)")
     p.add_argument(
         "--checkpoint-freq", type=int, default=100_000, help="timesteps between checkpoints"
     )
@@ -141,7 +141,7 @@ def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
     run_dir = args.run_dir or default_run_dir(args.env, args.algo, seed, args.env_kwargs)
     if (run_dir / "config.yml").exists():
         raise SystemExit(f"{run_dir} already holds a run: --resume {run_dir}, or another --run-dir")
-    n_eval = 5 if args.eval_episodes is None else args.eval_episodes
+    n_eval = 20 if args.eval_episodes is None else args.eval_episodes
     config = {
         "env_id": args.env,
         "algo": args.algo,

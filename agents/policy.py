@@ -15,6 +15,9 @@ key                    shape / type    meaning
 ``b0`` .. ``b{L-1}``   (out,)          layer biases
 ``squash``             str             ``"clip"`` (PPO: the mean, clipped to the bounds) or
                                        ``"tanh"`` (SAC: ``tanh``, then scaled to the bounds)
+``mean_clip``          float           optional: the last layer's output is clipped to
+                                       ``[-mean_clip, mean_clip]`` before squashing (SAC
+                                       with gSDE); absent: no clip
 ``action_low``         (act_dim,)      action bounds
 ``action_high``        (act_dim,)
 ``obs_mean``           (obs_dim,)      observation normalisation (VecNormalize):
@@ -37,7 +40,7 @@ from .base import Agent
 
 __all__ = [
     "FORMAT",
-    "DISTRIBUTION_KEYS",
+    "TRAINING_KEYS",
     "PolicyFileError",
     "NumpyPolicy",
     "save_policy",
@@ -46,8 +49,9 @@ __all__ = [
 
 FORMAT = "macpherson_gym.policy/1"
 ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
-#: env options that describe the episodes a policy was trained on, not the env it needs
-DISTRIBUTION_KEYS = ("road", "speed", "duration_s", "randomize")
+#: env options that describe how a policy was trained (its episodes and its reward), not the
+#: env it needs to run; an evaluation sets them itself
+TRAINING_KEYS = ("road", "speed", "duration_s", "randomize", "reward_weights")
 REQUIRED = ("format", "env_id", "env_kwargs", "activation", "n_layers", "squash",
             "action_low", "action_high")  # fmt: skip
 
@@ -67,10 +71,10 @@ class NumpyPolicy(Agent):
         self.algo = str(_scalar(arrays["algo"])) if "algo" in arrays else "rl"
         self.name = self.algo
         self.env_kwargs: dict[str, Any] = json.loads(str(_scalar(arrays["env_kwargs"])))
-        #: the options an env needs to run this policy: ``env_kwargs`` less the training
-        #: distribution (:data:`DISTRIBUTION_KEYS`), which an evaluation sets itself
+        #: the options an env needs to run this policy: ``env_kwargs`` less
+        #: :data:`TRAINING_KEYS` (e.g. ``{"preview": 50}``)
         self.env_options = {k: v for k, v in self.env_kwargs.items()
-                            if k not in DISTRIBUTION_KEYS}  # fmt: skip
+                            if k not in TRAINING_KEYS}  # fmt: skip
         self.env_id = str(self.meta["env_id"])
         n_layers = int(_scalar(arrays["n_layers"]))
         self.weights = [np.asarray(arrays[f"w{i}"], float) for i in range(n_layers)]
@@ -79,6 +83,7 @@ class NumpyPolicy(Agent):
         self.high = np.asarray(arrays["action_high"], float)
         self.activation = ACTIVATIONS[str(self.meta["activation"])]
         self.squash = str(self.meta["squash"])
+        self.mean_clip = float(_scalar(arrays["mean_clip"])) if "mean_clip" in arrays else None
         self.norm = None
         if "obs_mean" in arrays:
             self.norm = tuple(np.asarray(arrays[k], float) for k in ("obs_mean", "obs_var"))
@@ -94,6 +99,8 @@ class NumpyPolicy(Agent):
         for w, b in zip(self.weights[:-1], self.biases[:-1], strict=False):
             x = self.activation(x @ w.T + b)
         y = x @ self.weights[-1].T + self.biases[-1]
+        if self.mean_clip is not None:
+            y = np.clip(y, -self.mean_clip, self.mean_clip)
         if self.squash == "tanh":
             return self.low + 0.5 * (np.tanh(y) + 1.0) * (self.high - self.low)
         return np.clip(y, self.low, self.high)

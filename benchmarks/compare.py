@@ -26,6 +26,15 @@ from macpherson_gym.evaluation import SUITE, evaluate, rollout
 
 ENV_IDS = ("macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0")
 PREVIEW_STEPS = 50  # 0.5 s of road preview at dt = 0.01 s
+#: The comfort-oriented preview task: the reward's handling weight times this factor (McPherson
+#: 34.8 -> 8.7). Preview LQR designed for it cuts Wk by ~45 % at less tyre load than passive,
+#: the yardstick of a preview policy trained with the same weights (README, Training).
+COMFORT_HANDLING_FACTOR = 0.25
+
+
+def comfort_weights(env: gym.Env) -> dict[str, float]:
+    """Reward weights of the comfort-oriented preview task for ``env``."""
+    return {"handling": env.unwrapped.weights.handling * COMFORT_HANDLING_FACTOR}
 OUT = pathlib.Path("results/compare")
 
 
@@ -43,6 +52,9 @@ def controllers(env_id: str, args: argparse.Namespace, log: Callable[[str], None
     out = [Controller(n, lambda env, n=n: agents.make(n, env))
            for n in ("passive", "skyhook", "groundhook", "hybrid", "lqr")]  # fmt: skip
     out.append(Controller("lqr_preview", lambda env: agents.make("lqr_preview", env),
+                          {"preview": PREVIEW_STEPS}))  # fmt: skip
+    out.append(Controller("lqr_preview_comfort",  # designed for comfort, scored on the reward
+                          lambda env: agents.make("lqr_preview", env, weights=comfort_weights(env)),
                           {"preview": PREVIEW_STEPS}))  # fmt: skip
     if not args.no_optimise:
         opt = optimise_passive(env_id, episodes=args.opt_episodes, max_evaluations=args.opt_evals)

@@ -8,6 +8,7 @@ folder), after checking that it gives SB3's deterministic actions to 1e-5.
 - PPO (``MlpPolicy``): ``mlp_extractor.policy_net`` then ``action_net``; the deterministic action
   is the mean, clipped to the action bounds (``squash="clip"``).
 - SAC: ``actor.latent_pi`` then ``actor.mu``; ``tanh``, scaled to the bounds (``squash="tanh"``).
+  With gSDE, ``actor.mu`` ends in a ``Hardtanh(-c, c)`` on the mean: stored as ``mean_clip``.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
     name = type(model).__name__
+    mean_clip = None
     if name == "PPO":
         policy = model.policy
         if policy.squash_output:
@@ -59,6 +61,13 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
             actor.mu,
             "tanh",
         )
+        if isinstance(head, nn.Sequential):  # gSDE: Linear, then Hardtanh on the mean
+            parts = list(head)
+            if not (len(parts) == 2 and isinstance(parts[0], nn.Linear)
+                    and isinstance(parts[1], nn.Hardtanh)
+                    and parts[1].min_val == -parts[1].max_val):  # fmt: skip
+                raise ExportError(f"SAC actor head {head} is not Linear + symmetric Hardtanh")
+            head, mean_clip = parts[0], float(parts[1].max_val)
     else:
         raise ExportError(f"only PPO and SAC can be exported, not {name}")
     if not isinstance(extractor, FlattenExtractor):
@@ -78,6 +87,8 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
         "action_low": np.asarray(model.action_space.low, np.float64),
         "action_high": np.asarray(model.action_space.high, np.float64),
     }
+    if mean_clip is not None:
+        out["mean_clip"] = np.asarray(mean_clip)
     for i, layer in enumerate(linears):
         out[f"w{i}"] = layer.weight.detach().cpu().numpy()
         out[f"b{i}"] = layer.bias.detach().cpu().numpy()

@@ -1,5 +1,6 @@
 """The numpy policy schema: the shipped test fixture, round trip, clear errors."""
 
+import json
 import pathlib
 
 import numpy as np
@@ -59,3 +60,14 @@ def test_wrong_observation_size_for_env(tmp_path):
     env = make("macpherson_gym/McPherson-v0")  # 6 observations; the fixture takes 5
     with pytest.raises(ValueError, match="observations of size 5"):
         agents.make("ppo", env, path=FIXTURE)
+
+
+def test_env_options_drop_how_the_policy_was_trained(tmp_path):
+    trained = {"preview": 50, "road": {"type": "Mix"}, "speed": [5, 30],
+               "reward_weights": {"handling": 8.0}}  # fmt: skip
+    path = save_policy(tmp_path / "p.npz", env_id="x", env_kwargs=json.dumps(trained), algo="ppo",
+                       activation="tanh", n_layers=1, w0=np.zeros((1, 56)), b0=np.zeros(1),
+                       squash="clip", action_low=np.array([-1.0]), action_high=np.array([1.0]))
+    p = load_policy(path)
+    assert p.env_kwargs == trained
+    assert p.env_options == {"preview": 50}

@@ -21,7 +21,7 @@ ENV_KWARGS = {"preview": 3, "duration_s": 1.0}
 ALGOS = {"ppo": PPO, "sac": SAC}
 
 
-def _model(algo: str, policy_kwargs: dict | None = None):
+def _model(algo: str, policy_kwargs: dict | None = None, **algo_kwargs):
     venv = VecNormalize(DummyVecEnv([lambda: gym.make(ENV_ID, **ENV_KWARGS)]), gamma=0.99)
     rng = np.random.default_rng(1)
     dim = venv.observation_space.shape[0]
@@ -34,6 +34,7 @@ def _model(algo: str, policy_kwargs: dict | None = None):
         seed=0,
         device="cpu",
         **kwargs,
+        **algo_kwargs,
         policy_kwargs=policy_kwargs or {"net_arch": [16, 16]},
     )
     with torch.no_grad():  # weights large enough that the clip / tanh bounds are reached
@@ -68,6 +69,16 @@ def test_export_gives_sb3_deterministic_actions(tmp_path, algo):
     env = gym.make(ENV_ID, **ENV_KWARGS)
     agent = agents.make(algo, env, path=path)  # torch-free evaluation path of the benchmark
     assert env.action_space.contains(agent.predict(env.reset(seed=0)[0])[0])
+
+
+def test_sac_with_gsde_exports_its_mean_clip(tmp_path):
+    model, venv = _model("sac", {"net_arch": [16, 16], "log_std_init": -3.0}, use_sde=True)
+    path = export.export_policy(model, venv, tmp_path / "p.npz", env_id=ENV_ID, env_kwargs={})
+    policy = load_policy(path)
+    assert policy.mean_clip == 2.0  # SB3's clip_mean: tanh(2) = 0.964 is the largest action
+    assert export.max_action_error(model, venv, path, 256) < 1e-5
+    obs = venv.obs_rms.mean + np.sqrt(venv.obs_rms.var) * 3.0
+    assert np.abs(policy.predict(obs.astype(np.float32))[0]).max() <= np.tanh(2.0) + 1e-12
 
 
 def test_export_without_normalisation_and_its_own_check(tmp_path):

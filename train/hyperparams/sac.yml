@@ -21,6 +21,11 @@ macpherson_gym/QuarterCar-v0:
   n_envs: 4
   n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
+  env_wrapper:
+    - macpherson_gym.wrappers.RoadDistribution:
+        road: {type: Mix, classes: [A, B, C, D], event_height_m: [0.02, 0.10]}
+        speed: [5.0, 30.0]
+    - macpherson_gym.wrappers.PassiveRelativeReward
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 3e-4
   buffer_size: 300000
@@ -37,6 +42,11 @@ macpherson_gym/McPherson-v0:
   n_envs: 4
   n_timesteps: !!float 3e5
   policy: 'MlpPolicy'
+  env_wrapper:
+    - macpherson_gym.wrappers.RoadDistribution:
+        road: {type: Mix, classes: [A, B, C, D], event_height_m: [0.02, 0.10]}
+        speed: [5.0, 30.0]
+    - macpherson_gym.wrappers.PassiveRelativeReward
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 3e-4
   buffer_size: 300000

@@ -18,7 +18,9 @@ key                    shape / type    meaning
 ``mean_clip``          float           optional: the last layer's output is clipped to
                                        ``[-mean_clip, mean_clip]`` before squashing (SAC
                                        with gSDE); absent: no clip
-``action_low``         (act_dim,)      action bounds
+``action_scale``       float           optional: the env's action is this times the squashed
+                                       output (training with ``ActionScale``); absent: 1
+``action_low``         (act_dim,)      action bounds (of the squashed output)
 ``action_high``        (act_dim,)
 ``obs_mean``           (obs_dim,)      observation normalisation (VecNormalize):
 ``obs_var``            (obs_dim,)      ``clip((obs - mean) / sqrt(var + eps), -c, c)``;
@@ -84,6 +86,8 @@ class NumpyPolicy(Agent):
         self.activation = ACTIVATIONS[str(self.meta["activation"])]
         self.squash = str(self.meta["squash"])
         self.mean_clip = float(_scalar(arrays["mean_clip"])) if "mean_clip" in arrays else None
+        scale = arrays.get("action_scale")
+        self.action_scale = 1.0 if scale is None else float(_scalar(scale))
         self.norm = None
         if "obs_mean" in arrays:
             self.norm = tuple(np.asarray(arrays[k], float) for k in ("obs_mean", "obs_var"))
@@ -102,8 +106,10 @@ class NumpyPolicy(Agent):
         if self.mean_clip is not None:
             y = np.clip(y, -self.mean_clip, self.mean_clip)
         if self.squash == "tanh":
-            return self.low + 0.5 * (np.tanh(y) + 1.0) * (self.high - self.low)
-        return np.clip(y, self.low, self.high)
+            out = self.low + 0.5 * (np.tanh(y) + 1.0) * (self.high - self.low)
+        else:
+            out = np.clip(y, self.low, self.high)
+        return out * self.action_scale if self.action_scale != 1.0 else out
 
 
 def _scalar(a: Any) -> Any:

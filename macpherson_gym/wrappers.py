@@ -43,7 +43,7 @@ import numpy as np
 from ._validation import check_range
 from .road_spec import road_from_spec
 
-__all__ = ["RoadDistribution", "PassiveRelativeReward", "passive_episode_cost"]
+__all__ = ["RoadDistribution", "PassiveRelativeReward", "ActionScale", "passive_episode_cost"]
 
 
 class RoadDistribution(gym.Wrapper):
@@ -131,3 +131,33 @@ class PassiveRelativeReward(gym.Wrapper):
         info["passive_cost"] = self.passive_cost
         scaled: SupportsFloat = float(reward) / self.passive_cost
         return obs, scaled, terminated, truncated, info
+
+
+class ActionScale(gym.ActionWrapper):
+    """The agent's action in [-1, 1] is ``scale`` times the env's (a policy limited to
+    ``scale`` times the force limit, with ``1 / scale`` times the resolution near zero).
+
+    Suspension commands are small most of the time (LQR's RMS command is 2-8 % of the 3 kN
+    limit), so an agent that explores a fixed fraction of its action range (SAC's entropy
+    target) explores mostly forces it should never use. The env and its actuator are unchanged;
+    an exported policy stores ``scale`` (``action_scale`` in :mod:`agents.policy`).
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+    scale : float
+        In (0, 1].
+
+    Raises
+    ------
+    ValueError
+        If ``scale`` is out of range.
+    """
+
+    def __init__(self, env: gym.Env, scale: float = 1.0) -> None:
+        super().__init__(env)
+        check_range("scale", scale, 0.0, 1.0, low_open=True)
+        self.scale = float(scale)
+
+    def action(self, action: Any) -> np.ndarray:
+        return np.asarray(action, dtype=np.float32) * np.float32(self.scale)

@@ -9,7 +9,7 @@ import pytest
 import agents
 import macpherson_gym  # noqa: F401
 from macpherson_gym.evaluation import rollout
-from macpherson_gym.wrappers import PassiveRelativeReward, RoadDistribution
+from macpherson_gym.wrappers import ActionScale, PassiveRelativeReward, RoadDistribution
 
 ENV_IDS = ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0"]
 
@@ -83,3 +83,18 @@ def test_road_distribution_equals_the_env_options():
         RoadDistribution(gym.make("macpherson_gym/QuarterCar-v0"), speed=[30, 5])
     with pytest.raises(ValueError, match="type"):
         RoadDistribution(gym.make("macpherson_gym/QuarterCar-v0"), road={"type": "Hill"})
+
+
+def test_action_scale_maps_the_agents_range_onto_a_part_of_the_envs():
+    plain = gym.make("macpherson_gym/QuarterCar-v0", duration_s=0.5)
+    scaled = ActionScale(gym.make("macpherson_gym/QuarterCar-v0", duration_s=0.5), scale=0.25)
+    assert scaled.action_space == plain.action_space
+    a, b = plain.reset(seed=2)[0], scaled.reset(seed=2)[0]
+    for _ in range(20):
+        a = plain.step(np.full(1, 0.1, np.float32))[0]
+        b = scaled.step(np.full(1, 0.4, np.float32))[0]
+    assert np.array_equal(a, b)
+    with pytest.raises(ValueError, match="non-finite|NaN|finite"):
+        scaled.step(np.full(1, np.nan, np.float32))
+    with pytest.raises(ValueError, match="scale"):
+        ActionScale(plain, scale=1.5)

@@ -7,10 +7,10 @@ algorithm, plus rl-zoo3's own keys: ``n_envs``, ``n_timesteps``, ``policy``, ``n
 ``env_wrapper`` (a dotted class name or a list of names and ``{name: kwargs}``; here limited to
 :data:`WRAPPER_MODULES`), schedules ``"lin_<value>"`` and ``train_freq`` as a list. This trainer
 also reads ``env_kwargs`` (rl-zoo3 takes env options only on its command line, so the shipped
-files set the training distribution with :class:`~macpherson_gym.wrappers.RoadDistribution`). rl-zoo3 ``eval``\\ s its
-string fields; :func:`safe_eval` reads them from their syntax tree instead and accepts only
-literals (numbers, strings, booleans, ``None``, lists, tuples, dicts, ``dict(...)``) and the
-names in :data:`ALLOWED_NAMES`.
+files set the training distribution with :class:`~macpherson_gym.wrappers.RoadDistribution`).
+rl-zoo3 ``eval``\\ s its string fields; :func:`safe_eval` reads them from their syntax tree
+instead and accepts only literals (numbers, strings, booleans, ``None``, lists, tuples, dicts,
+``dict(...)``) and the names in :data:`ALLOWED_NAMES`.
 
 Examples
 --------

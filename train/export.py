@@ -25,8 +25,17 @@ import yaml
 
 from agents.policy import PolicyFileError, load_policy, save_policy
 from train.callbacks import companions
+from train.envs import run_wrappers
 
-__all__ = ["ExportError", "policy_arrays", "export_policy", "export_run", "find_run_dir", "main"]
+__all__ = [
+    "ExportError",
+    "policy_arrays",
+    "export_policy",
+    "export_run",
+    "action_scale_of",
+    "find_run_dir",
+    "main",
+]
 
 ACTIVATION_NAMES = {"Tanh": "tanh", "ReLU": "relu"}
 TOLERANCE = 1e-5
@@ -116,6 +125,7 @@ def export_policy(
     env_kwargs: dict[str, Any],
     command: str = "",
     n_check: int = 256,
+    action_scale: float = 1.0,
 ) -> pathlib.Path:
     """Write ``model``'s deterministic policy (and ``vec_normalize``'s statistics) to ``out``.
 
@@ -129,6 +139,9 @@ def export_policy(
         Stored for :func:`agents.make` and :mod:`benchmarks.compare` (``env_kwargs`` as JSON).
     n_check : int
         Random observations on which the file must reproduce SB3's actions to 1e-5 (0: none).
+    action_scale : float
+        The scale of an :class:`~macpherson_gym.wrappers.ActionScale` the model was trained
+        behind (see :func:`action_scale_of`): the file's actions are the env's.
 
     Raises
     ------
@@ -144,16 +157,31 @@ def export_policy(
         command=command,
         **policy_arrays(model),
         **_normalization_arrays(vec_normalize),
+        **({"action_scale": np.asarray(float(action_scale))} if action_scale != 1.0 else {}),
     )
     if n_check:
-        error = max_action_error(model, vec_normalize, path, n_check)
+        error = max_action_error(model, vec_normalize, path, n_check, action_scale)
         if error > TOLERANCE:
             raise ExportError(f"{path}: exported actions differ from SB3's by {error:.2e}")
     return path
 
 
-def max_action_error(model: Any, vec_normalize: Any, path: pathlib.Path, n: int) -> float:
-    """Largest difference between SB3's deterministic actions and the file's, on ``n`` samples."""
+def action_scale_of(wrappers: list[tuple[type, dict[str, Any]]]) -> float:
+    """The product of the ``ActionScale`` scales among a run's env wrappers (1: none)."""
+    from macpherson_gym.wrappers import ActionScale
+
+    scale = 1.0
+    for cls, kwargs in wrappers:
+        if issubclass(cls, ActionScale):
+            scale *= float(kwargs.get("scale", 1.0))
+    return scale
+
+
+def max_action_error(
+    model: Any, vec_normalize: Any, path: pathlib.Path, n: int, action_scale: float = 1.0
+) -> float:
+    """Largest difference between SB3's deterministic actions (times ``action_scale``) and the
+    file's, on ``n`` samples."""
     rng = np.random.default_rng(0)
     dim = model.observation_space.shape[0]
     obs = rng.standard_normal((n, dim)) * 2.0
@@ -162,6 +190,7 @@ def max_action_error(model: Any, vec_normalize: Any, path: pathlib.Path, n: int)
     obs = obs.astype(np.float32)
     seen = vec_normalize.normalize_obs(obs) if vec_normalize is not None else obs
     expected, _ = model.predict(seen, deterministic=True)
+    expected = np.asarray(expected, float) * action_scale
     actual, _ = load_policy(path).predict(obs)
     return float(np.max(np.abs(np.asarray(actual, float) - np.asarray(expected, float))))
 
@@ -212,6 +241,7 @@ def export_run(
         env_id=config["env_id"],
         env_kwargs=config["env_kwargs"],
         command=command,
+        action_scale=action_scale_of(run_wrappers(config)),
     )
 
 

@@ -41,7 +41,7 @@ from agents import shipped_policy_path
 from train import callbacks as cb
 from train import config as cfg
 from train import envs
-from train.export import ExportError, export_policy, find_run_dir
+from train.export import ExportError, action_scale_of, export_policy, find_run_dir
 
 __all__ = ["ALGOS", "ENV_IDS", "default_run_dir", "main"]
 
@@ -255,6 +255,7 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         env_id=env_id,
         env_kwargs=env_kwargs,
         command=commands,
+        action_scale=action_scale_of(hp.env_wrappers),
     )
     if args.export:
         out = (

@@ -114,3 +114,21 @@ def test_cli_errors_on_missing_and_corrupt_files(tmp_path, capsys):
         [sys.executable, "-m", "train.export", str(bad)], capture_output=True, text=True
     )
     assert res.returncode == 1 and "error:" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_action_scale_is_exported():
+    from macpherson_gym.wrappers import ActionScale, PassiveRelativeReward
+
+    assert export.action_scale_of([(PassiveRelativeReward, {}), (ActionScale, {"scale": 0.25})]) \
+        == 0.25  # fmt: skip
+    assert export.action_scale_of([]) == 1.0
+
+
+def test_exported_actions_are_the_envs_behind_action_scale(tmp_path):
+    model, venv = _model("sac")
+    path = export.export_policy(model, venv, tmp_path / "p.npz", env_id=ENV_ID, env_kwargs={},
+                                action_scale=0.25)  # fmt: skip
+    policy = load_policy(path)
+    assert policy.action_scale == 0.25
+    assert export.max_action_error(model, venv, path, 256, 0.25) < 1e-5
+    assert export.max_action_error(model, venv, path, 256) > 1e-3  # the scale is applied

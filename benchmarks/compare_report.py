@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.compare_targets import targets_table
 from macpherson_gym.evaluation import SUITE_VERSION
 from macpherson_gym.scoring import suite_summary
 
@@ -95,6 +96,8 @@ def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) 
         text += summary_table(env_id, res, rows) + [""]
         iso = "ISO-C@20" if any(r["scenario"] == "ISO-C@20" for r in rows) else rows[0]["scenario"]
         text += scenario_table(rows, iso) + [""]
+        targets = targets_table(env_id, res)
+        text += targets + [""] if targets else []
     write_csv(out / "scenarios.csv", all_rows)
     pareto_figure(summaries, getattr(args, "frontier", {}), out / "pareto.png")
     if getattr(args, "histories", None):

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from train.callbacks import read_evaluations
-from train.envs import baseline_levels, run_wrappers
+from train.envs import baseline_levels, measure_wrappers, run_wrappers
 from train.export import read_run
 
 __all__ = ["Curve", "collect", "draw", "table", "main"]
@@ -42,13 +42,13 @@ class Curve:
         self.env_id, self.algo, self.seed = config["env_id"], config["algo"], config["seed"]
         self.env_kwargs: dict[str, Any] = config["env_kwargs"]
         self.eval_seeds: list[int] = config["eval_seeds"]
-        self.wrapper = json.dumps(config["hyperparams"].get("env_wrapper"), sort_keys=True)
-        self.wrappers = run_wrappers(config)
+        self.wrappers = measure_wrappers(run_wrappers(config))
+        self.wrapper = json.dumps([(c.__name__, kw) for c, kw in self.wrappers], sort_keys=True)
         self.timesteps, self.cost = read_evaluations(run_dir / "eval" / "evaluations.npz")
 
     @property
     def group(self) -> tuple[str, str]:
-        """Runs drawn together: same env id, env options and env wrappers (the cost measure)."""
+        """Runs drawn together: same env id, env options and episode/cost wrappers (the measure)."""
         return self.env_id, json.dumps(self.env_kwargs, sort_keys=True), self.wrapper
 
 

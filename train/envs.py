@@ -39,6 +39,7 @@ __all__ = [
     "baseline_levels",
     "run_metrics",
     "run_wrappers",
+    "measure_wrappers",
 ]
 
 EVAL_SEED_BASE = 2_000_000
@@ -152,6 +153,12 @@ def make_eval_env(
     )
 
 
+def measure_wrappers(wrappers: Sequence[tuple[type, dict]]) -> list[tuple[type, dict]]:
+    """The wrappers that set the episodes and the cost, not the action's scale: the cost of a
+    torch-free controller (a baseline, an exported policy) acting in the env's own units."""
+    return [(cls, kw) for cls, kw in wrappers if not issubclass(cls, gym.ActionWrapper)]
+
+
 def run_wrappers(config: dict[str, Any]) -> list[tuple[type, dict]]:
     """The env wrappers of a run (its YAML's ``env_wrapper``) from its ``config.yml``."""
     from train.config import env_wrappers
@@ -189,11 +196,12 @@ def episode_costs(
 
     ``factory(env)`` builds the policy for the env (e.g. ``lambda env: agents.make("lqr", env)``);
     the episodes are those of :func:`make_eval_env` with the same seeds and ``wrappers`` (with
-    :class:`~macpherson_gym.wrappers.PassiveRelativeReward` the cost is the ratio to passive).
+    :class:`~macpherson_gym.wrappers.PassiveRelativeReward` the cost is the ratio to passive;
+    action wrappers are left out, see :func:`measure_wrappers`).
     """
     from macpherson_gym.evaluation import rollout
 
-    env = _make(env_id, env_kwargs, wrappers)
+    env = _make(env_id, env_kwargs, measure_wrappers(wrappers))
     agent = factory(env)
     return np.array([-np.mean(rollout(env, agent, seed=s)["reward"]) for s in seeds])
 

@@ -31,7 +31,7 @@ def test_curves_and_table(tmp_path):
     assert set(rows) == {"passive", "lqr", "ppo", "sac"}
     assert "| ppo | 2 | 3000/4000 | 0.5500 ± 0.0500 |" in rows["ppo"]
     t, mean, lo, hi = curves.spread(curves.collect([tmp_path / "runs" / n for n in "ab"])[
-        ("macpherson_gym/QuarterCar-v0", '{"duration_s": 0.5}', "null")])  # fmt: skip
+        ("macpherson_gym/QuarterCar-v0", '{"duration_s": 0.5}', "[]")])  # fmt: skip
     np.testing.assert_allclose(t, [1000, 2000, 3000])
     np.testing.assert_allclose(mean, [2.5, 1.25, 0.6])
     np.testing.assert_allclose(lo, [2.0, 1.0, 0.5])

@@ -26,6 +26,7 @@ macpherson_gym/QuarterCar-v0:
         road: {type: Mix, classes: [A, B, C, D], event_height_m: [0.02, 0.10]}
         speed: [5.0, 30.0]
     - macpherson_gym.wrappers.PassiveRelativeReward
+    - macpherson_gym.wrappers.ActionScale: {scale: 0.333}
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 3e-4
   buffer_size: 300000
@@ -47,6 +48,7 @@ macpherson_gym/McPherson-v0:
         road: {type: Mix, classes: [A, B, C, D], event_height_m: [0.02, 0.10]}
         speed: [5.0, 30.0]
     - macpherson_gym.wrappers.PassiveRelativeReward
+    - macpherson_gym.wrappers.ActionScale: {scale: 0.333}
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 3e-4
   buffer_size: 300000

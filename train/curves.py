@@ -109,6 +109,7 @@ def draw(groups: dict, group_levels: dict, out: pathlib.Path) -> None:
         top = 1.5 * group_levels[key]["passive"]
         ax.set_ylim(0.9 * min([*group_levels[key].values(), *(c.cost.min() for c in curves)]), top)
         ax.set_title(title(key), fontsize=10)
+        ax.set_xscale("log")  # SAC's budgets are a tenth of PPO's
         ax.set_xlabel("timesteps")
         relative = "PassiveRelativeReward" in key[2]
         ax.set_ylabel("cost / passive, per episode" if relative else "cost, mean -reward per step")
@@ -161,8 +162,9 @@ def main(argv: list[str] | None = None) -> str:
     group_levels = {key: levels(curves) for key, curves in groups.items()}
     draw(groups, group_levels, args.out / "curves.png")
     text = (
-        "Cost = mean -reward per step on the fixed evaluation episodes of train.envs "
-        "(final: last evaluation; ± over seeds).\n\n" + table(groups, group_levels)
+        "Cost = mean -reward per step on the fixed evaluation episodes of train.envs; with "
+        "PassiveRelativeReward, each episode's cost ratio to passive (final: last evaluation; "
+        "± over seeds).\n\n" + table(groups, group_levels)
     )
     (args.out / "curves.md").write_text(text)
     print(text)

@@ -100,7 +100,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--checkpoint-freq", type=int, default=100_000, help="timesteps between checkpoints"
     )
     p.add_argument(
-        "--vec", choices=envs.VEC_KINDS, default="dummy", help="vector env of the training envs"
+        "--vec", choices=envs.VEC_KINDS, default="dummy",
+        help="vector env of the training envs (native: the batched env, which takes no "
+        "env_wrapper; add --params env_wrapper:None)",
     )
     p.add_argument(
         "--threads", type=int, default=1, help="torch threads (1 is fastest for small nets)"

@@ -12,8 +12,9 @@ ARGS = {
 COMMON = "--n-envs 2 --eval-episodes 1 --no-progress --env-kwargs".split() + ['{"duration_s": 0.5}']
 
 
-def _train(run, algo, *extra: str) -> dict[str, np.ndarray]:
-    main(["--algo", algo, "--run-dir", str(run), *ARGS[algo].split(), *COMMON, *extra])
+def _train(run, algo, *extra: str, params: str = "") -> dict[str, np.ndarray]:
+    args = (ARGS[algo] + params).split()
+    main(["--algo", algo, "--run-dir", str(run), *args, *COMMON, *extra])
     with np.load(run / "policy.npz") as f:
         return {k: f[k] for k in f.files if k[0] in "wb" or k.startswith("obs_")}
 
@@ -38,5 +39,7 @@ def test_same_seed_same_weights(tmp_path, algo):
 def test_native_vector_env_trains_as_dummy(tmp_path):
     pytest.importorskip("macpherson_gym.vector.sb3")
     env = ["--env", "macpherson_gym/McPherson-v0", "--eval-freq", "128"]
-    dummy, native = (_train(tmp_path / v, "ppo", *env, "--vec", v) for v in ("dummy", "native"))
+    # the batched env takes no per-env wrappers: train both without the YAML's env_wrapper
+    dummy, native = (_train(tmp_path / v, "ppo", *env, "--vec", v, params=" env_wrapper:None")
+                     for v in ("dummy", "native"))  # fmt: skip
     _assert_same(dummy, native)

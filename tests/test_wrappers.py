@@ -98,3 +98,15 @@ def test_action_scale_maps_the_agents_range_onto_a_part_of_the_envs():
         scaled.step(np.full(1, np.nan, np.float32))
     with pytest.raises(ValueError, match="scale"):
         ActionScale(plain, scale=1.5)
+
+
+def test_deepcopy_of_the_vector_env_continues_identically():
+    vec = gym.make_vec("macpherson_gym/QuarterCar-v0", num_envs=3,
+                       vectorization_mode="vector_entry_point", duration_s=0.2)  # fmt: skip
+    vec.reset(seed=0)
+    twin = copy.deepcopy(vec)
+    zero = np.zeros((3, 1), np.float32)
+    for _ in range(25):  # past the 20-step episodes: autoresets included
+        a, b = vec.step(zero), twin.step(zero)
+        for x, y in zip(a[:4], b[:4], strict=True):
+            assert np.array_equal(x, y)

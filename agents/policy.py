@@ -86,8 +86,8 @@ class NumpyPolicy(Agent):
         self.activation = ACTIVATIONS[str(self.meta["activation"])]
         self.squash = str(self.meta["squash"])
         self.mean_clip = float(_scalar(arrays["mean_clip"])) if "mean_clip" in arrays else None
-        scale = arrays.get("action_scale")
-        self.action_scale = 1.0 if scale is None else float(_scalar(scale))
+        self.action_scale = float(_scalar(arrays["action_scale"])) if "action_scale" in arrays \
+            else 1.0  # fmt: skip
         self.norm = None
         if "obs_mean" in arrays:
             self.norm = tuple(np.asarray(arrays[k], float) for k in ("obs_mean", "obs_var"))

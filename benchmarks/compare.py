@@ -26,6 +26,7 @@ from macpherson_gym.evaluation import SUITE, evaluate, rollout
 
 ENV_IDS = ("macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0")
 PREVIEW_STEPS = 50  # 0.5 s of road preview at dt = 0.01 s
+OUT = pathlib.Path("results/compare")
 #: The comfort-oriented preview task: the reward's handling weight times this factor (McPherson
 #: 34.8 -> 8.7). Preview LQR designed for it cuts Wk by ~45 % at less tyre load than passive,
 #: the yardstick of a preview policy trained with the same weights (README, Training).
@@ -35,7 +36,6 @@ COMFORT_HANDLING_FACTOR = 0.25
 def comfort_weights(env: gym.Env) -> dict[str, float]:
     """Reward weights of the comfort-oriented preview task for ``env``."""
     return {"handling": env.unwrapped.weights.handling * COMFORT_HANDLING_FACTOR}
-OUT = pathlib.Path("results/compare")
 
 
 @dataclass

@@ -14,27 +14,23 @@ from typing import Any
 
 import numpy as np
 
-from macpherson_gym.scoring import mean_ci
+from macpherson_gym.scoring import by_scenario, mean_ci
 
 Records = Sequence[Mapping[str, Any]]
 COMFORT_KEYS = ("acc_wk_rms", "tyre_load_ratio_rms", "travel_rms_m", "acc_rms")
 
 
 def _by_seed(records: Records, key: str, iso_only: bool) -> dict[int, dict[str, float]]:
-    """``{seed index j: {scenario: value}}``; events (one seed) are copied to every ``j``."""
-    random = {r["scenario"] for r in records if int(r["seed"]) % 1000 > 0}
-    n = 1 + max(int(r["seed"]) % 1000 for r in records)
-    out: dict[int, dict[str, float]] = {j: {} for j in range(n)}
-    for r in records:
-        sc = r["scenario"]
-        if iso_only and not sc.startswith("ISO"):
-            continue
-        if sc in random or n == 1:
-            out[int(r["seed"]) % 1000][sc] = float(r[key])
-        else:
-            for j in out:
-                out[j][sc] = float(r[key])
-    return out
+    """``{seed index j: {scenario: value}}``; events (one seed) are copied to every ``j``.
+
+    The ``j``-th seed of a scenario (in seed order) is the same road for every controller.
+    """
+    per = {sc: [seeds[s] for s in sorted(seeds)]
+           for sc, seeds in by_scenario(records, key).items()
+           if not iso_only or sc.startswith("ISO")}  # fmt: skip
+    n = max(len(values) for values in per.values())
+    return {j: {sc: values[j] if len(values) > 1 else values[0] for sc, values in per.items()}
+            for j in range(n)}  # fmt: skip
 
 
 def paired_ratio(

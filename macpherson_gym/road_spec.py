@@ -4,8 +4,8 @@ A spec is a dict with ``type``, the name of a road class of :mod:`macpherson_gym
 that class's fields as keys (lists become tuples; ``Sum``'s ``parts`` is a list of specs). The
 envs accept a spec wherever they accept a road (``road=`` and ``reset(options={"road": ...})``),
 so a training distribution can be given on the command line
-(``--env-kwargs '{"road": {"type": "Mix", "classes": ["A", "B", "C", "D"]}}'``) or in an
-rl-zoo3 ``env_kwargs`` entry.
+(``--env-kwargs '{"road": {"type": "Mix", "classes": ["A", "B", "C", "D"]}}'``) or in YAML
+(a :class:`~macpherson_gym.wrappers.RoadDistribution` ``env_wrapper`` entry).
 
 Examples
 --------

@@ -11,7 +11,11 @@ from macpherson_gym.models.mcpherson_kinematics import linkage_pose
 from macpherson_gym.models.mcpherson_linear import second_order_matrices
 
 HUREL = mcpherson.preset("hurel2013")
-TIGHT = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+# Bounded steps: a solve that starts at rest sees zero derivatives and would pick a first step
+# spanning the whole bump (0.8 s); the DOP853 stages of such a trial step grow like (h lambda)^8
+# and overflow on some float paths. 10 ms keeps h |lambda| <= ~1.1 for the fastest mode (the
+# wheel on a bump stop, sqrt(5e5 / 40) rad/s) and is a tenth of the bump's 0.1 s duration.
+TIGHT = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 0.01}
 
 
 def bump_road(height=0.05, length=1.0, speed=10.0, start_s=0.05):
@@ -57,7 +61,9 @@ def test_preload_and_tyre_load_from_the_constrained_statics():
     )
 
 
-def test_bump_response_matches_the_constrained_absolute_formulation():
+@pytest.mark.parametrize("nudge_m", [0.0, 1e-15])
+def test_bump_response_matches_the_constrained_absolute_formulation(nudge_m):
+    """``nudge_m`` shifts the start by round-off, as another CPU's float path would."""
     road, t_end = bump_road(), 0.8
     times = np.linspace(0.0, t_end, 161)
     main = solve_ivp(
@@ -72,7 +78,7 @@ def test_bump_response_matches_the_constrained_absolute_formulation():
     dae = solve_ivp(
         lambda t, y: ref.rhs(t, y, road),
         (0.0, t_end),
-        np.concatenate([x0, np.zeros(4)]),
+        np.concatenate([x0 + nudge_m, np.zeros(4)]),
         t_eval=times,
         **TIGHT,
     )

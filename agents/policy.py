@@ -54,8 +54,24 @@ ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
 #: env options that describe how a policy was trained (its episodes and its reward), not the
 #: env it needs to run; an evaluation sets them itself
 TRAINING_KEYS = ("road", "speed", "duration_s", "randomize", "reward_weights")
-REQUIRED = ("format", "env_id", "env_kwargs", "activation", "n_layers", "squash",
-            "action_low", "action_high")  # fmt: skip
+REQUIRED = (
+    "format",
+    "env_id",
+    "env_kwargs",
+    "activation",
+    "n_layers",
+    "squash",
+    "action_low",
+    "action_high",
+)
+STRINGS = ("format", "env_id", "env_kwargs", "algo", "activation", "squash", "command")
+NORMALISATION = ("obs_mean", "obs_var", "obs_epsilon", "obs_clip")
+SCALARS = (*STRINGS, "n_layers", "mean_clip", "action_scale", "obs_epsilon", "obs_clip")
+VECTORS = ("action_low", "action_high", "obs_mean", "obs_var")
+#: caps checked before anything is allocated: a policy has at most this many affine layers,
+#: and no member may declare more bytes than this (a 2048 x 2048 float64 layer)
+MAX_LAYERS = 64
+MAX_MEMBER_BYTES = 32 * 2**20
 
 
 class PolicyFileError(ValueError):
@@ -75,8 +91,7 @@ class NumpyPolicy(Agent):
         self.env_kwargs: dict[str, Any] = json.loads(str(_scalar(arrays["env_kwargs"])))
         #: the options an env needs to run this policy: ``env_kwargs`` less
         #: :data:`TRAINING_KEYS` (e.g. ``{"preview": 50}``)
-        self.env_options = {k: v for k, v in self.env_kwargs.items()
-                            if k not in TRAINING_KEYS}  # fmt: skip
+        self.env_options = {k: v for k, v in self.env_kwargs.items() if k not in TRAINING_KEYS}
         self.env_id = str(self.meta["env_id"])
         n_layers = int(_scalar(arrays["n_layers"]))
         self.weights = [np.asarray(arrays[f"w{i}"], float) for i in range(n_layers)]
@@ -86,8 +101,9 @@ class NumpyPolicy(Agent):
         self.activation = ACTIVATIONS[str(self.meta["activation"])]
         self.squash = str(self.meta["squash"])
         self.mean_clip = float(_scalar(arrays["mean_clip"])) if "mean_clip" in arrays else None
-        self.action_scale = float(_scalar(arrays["action_scale"])) if "action_scale" in arrays \
-            else 1.0  # fmt: skip
+        self.action_scale = (
+            float(_scalar(arrays["action_scale"])) if "action_scale" in arrays else 1.0
+        )
         self.norm = None
         if "obs_mean" in arrays:
             self.norm = tuple(np.asarray(arrays[k], float) for k in ("obs_mean", "obs_var"))
@@ -128,39 +144,162 @@ def save_policy(path: str | pathlib.Path, **arrays: Any) -> pathlib.Path:
 
 
 def load_policy(path: str | pathlib.Path) -> NumpyPolicy:
-    """Load a policy file; raise ``FileNotFoundError`` or :class:`PolicyFileError` clearly."""
+    """Load a policy file; raise ``FileNotFoundError`` or :class:`PolicyFileError` clearly.
+
+    The file is data: nothing in it is unpickled, every member's declared size is checked
+    against :data:`MAX_MEMBER_BYTES` before it is read, and the whole schema (keys, shapes,
+    dtypes, finiteness, bounds) is validated before a policy is built.
+    """
     path = pathlib.Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no policy file at {path}")
     try:
         with np.load(path, allow_pickle=False) as f:
-            data = {k: f[k] for k in f.files}
+            data = _read_members(f, str(path))
+    except PolicyFileError:
+        raise
     except Exception as exc:  # zip, pickle or header errors: all mean a corrupt file
         raise PolicyFileError(f"{path} is not a readable .npz policy file: {exc}") from exc
     _validate(data, str(path))
     return NumpyPolicy(data, str(path))
 
 
+def _read_members(f: Any, source: str) -> dict[str, np.ndarray]:
+    """Read the members of an open ``NpzFile`` after checking names and declared sizes."""
+    _check_keys(f.files, source)
+    for key in f.files:
+        member = key + ".npy"
+        if member not in f.zip.namelist():
+            raise PolicyFileError(f"{source}: member {key!r} is not a .npy array")
+        with f.zip.open(member) as fp:
+            version = np.lib.format.read_magic(fp)
+            read_header = (
+                np.lib.format.read_array_header_1_0
+                if version == (1, 0)
+                else np.lib.format.read_array_header_2_0
+            )
+            shape, _, dtype = read_header(fp)
+        size = int(np.prod(shape, dtype=np.float64)) * dtype.itemsize
+        if size > MAX_MEMBER_BYTES:
+            raise PolicyFileError(
+                f"{source}: {key} declares {size} bytes, more than the {MAX_MEMBER_BYTES} a "
+                "policy member may hold"
+            )
+    return {k: f[k] for k in f.files}
+
+
+def _check_keys(keys: Any, source: str) -> None:
+    unknown = [k for k in keys if k not in SCALARS and k not in VECTORS and not _is_layer_key(k)]
+    if unknown:
+        raise PolicyFileError(f"{source}: unknown keys {sorted(unknown)[:8]} in the policy file")
+
+
+def _is_layer_key(key: str) -> bool:
+    return key[:1] in ("w", "b") and key[1:].isdigit() and int(key[1:]) < MAX_LAYERS
+
+
 def _validate(data: dict[str, np.ndarray], source: str) -> None:
+    """Check every member of a policy file against the schema; raise naming the field."""
+    _check_keys(data, source)
     missing = [k for k in REQUIRED if k not in data]
     if missing:
         raise PolicyFileError(f"{source}: missing keys {missing} of the policy schema")
-    if str(_scalar(data["format"])) != FORMAT:
-        raise PolicyFileError(
-            f"{source}: format must be {FORMAT!r}, got {_scalar(data['format'])!r}"
-        )
-    n = int(_scalar(data["n_layers"]))
+    strings = {k: _string(data, k, source) for k in STRINGS if k in data}
+    if strings["format"] != FORMAT:
+        raise PolicyFileError(f"{source}: format must be {FORMAT!r}, got {strings['format']!r}")
+    n = _number(data, "n_layers", source, integer=True)
+    if not 1 <= n <= MAX_LAYERS:
+        raise PolicyFileError(f"{source}: n_layers must be in [1, {MAX_LAYERS}], got {n}")
     layers = [f"{p}{i}" for i in range(n) for p in "wb"]
-    if n < 1 or any(k not in data for k in layers):
-        raise PolicyFileError(f"{source}: needs w0..w{n - 1} and b0..b{n - 1}")
-    if str(_scalar(data["activation"])) not in ACTIVATIONS:
+    extra = sorted(k for k in data if _is_layer_key(k) and k not in layers)
+    if any(k not in data for k in layers) or extra:
+        raise PolicyFileError(
+            f"{source}: needs exactly w0..w{n - 1} and b0..b{n - 1}"
+            + (f", not {extra}" if extra else "")
+        )
+    if strings["activation"] not in ACTIVATIONS:
         raise PolicyFileError(f"{source}: activation must be one of {sorted(ACTIVATIONS)}")
-    if str(_scalar(data["squash"])) not in ("clip", "tanh"):
+    if strings["squash"] not in ("clip", "tanh"):
         raise PolicyFileError(f"{source}: squash must be 'clip' or 'tanh'")
-    for i in range(1, n):
-        if data[f"w{i}"].shape[1] != data[f"w{i - 1}"].shape[0]:
-            raise PolicyFileError(f"{source}: w{i} does not fit the output of w{i - 1}")
+    width = None
+    for i in range(n):
+        w, b = _finite(data, f"w{i}", source, ndim=2), _finite(data, f"b{i}", source, ndim=1)
+        if width is not None and w.shape[1] != width:
+            raise PolicyFileError(
+                f"{source}: w{i} takes {w.shape[1]} inputs, but w{i - 1} gives {width}"
+            )
+        if b.shape[0] != w.shape[0]:
+            raise PolicyFileError(
+                f"{source}: b{i} has {b.shape[0]} entries, w{i} has {w.shape[0]} outputs"
+            )
+        width = w.shape[0]
+    low = _finite(data, "action_low", source, ndim=1)
+    high = _finite(data, "action_high", source, ndim=1)
+    if low.shape != (width,) or high.shape != (width,):
+        raise PolicyFileError(
+            f"{source}: action_low and action_high must have shape ({width},) "
+            f"(the last layer's outputs), got {low.shape}, {high.shape}"
+        )
+    if np.any(low > high):
+        raise PolicyFileError(
+            f"{source}: action_low must not exceed action_high ({low.tolist()} > {high.tolist()})"
+        )
+    for key in ("mean_clip", "action_scale"):
+        if key in data and not _number(data, key, source) > 0.0:
+            raise PolicyFileError(f"{source}: {key} must be > 0, got {_scalar(data[key])}")
+    _validate_normalisation(data, source, obs_dim=data["w0"].shape[1])
     try:
-        json.loads(str(_scalar(data["env_kwargs"])))
+        kwargs = json.loads(strings["env_kwargs"])
     except json.JSONDecodeError as exc:
         raise PolicyFileError(f"{source}: env_kwargs is not JSON: {exc}") from exc
+    if not isinstance(kwargs, dict):
+        raise PolicyFileError(f"{source}: env_kwargs must be a JSON object, got {kwargs!r:.60}")
+
+
+def _validate_normalisation(data: dict[str, np.ndarray], source: str, obs_dim: int) -> None:
+    present = [k for k in NORMALISATION if k in data]
+    if not present:
+        return
+    if len(present) != len(NORMALISATION):
+        raise PolicyFileError(
+            f"{source}: observation normalisation needs all of "
+            f"{list(NORMALISATION)}, got only {present}"
+        )
+    for key in ("obs_mean", "obs_var"):
+        if _finite(data, key, source, ndim=1).shape != (obs_dim,):
+            raise PolicyFileError(
+                f"{source}: {key} must have shape ({obs_dim},) (w0's inputs), got {data[key].shape}"
+            )
+    if np.any(data["obs_var"] < 0.0):
+        raise PolicyFileError(f"{source}: obs_var must be >= 0")
+    for key in ("obs_epsilon", "obs_clip"):
+        if not _number(data, key, source) > 0.0:
+            raise PolicyFileError(f"{source}: {key} must be > 0, got {_scalar(data[key])}")
+
+
+def _string(data: dict[str, np.ndarray], key: str, source: str) -> str:
+    a = np.asarray(data[key])
+    if a.ndim != 0 or a.dtype.kind != "U":
+        raise PolicyFileError(f"{source}: {key} must be a string, got {a.dtype} of shape {a.shape}")
+    return str(a.item())
+
+
+def _number(data: dict[str, np.ndarray], key: str, source: str, integer: bool = False) -> Any:
+    a = np.asarray(data[key])
+    kinds = "iu" if integer else "iuf"
+    if a.ndim != 0 or a.dtype.kind not in kinds or not np.isfinite(a):
+        kind = "an integer" if integer else "a finite real number"
+        raise PolicyFileError(f"{source}: {key} must be {kind}, got {a.dtype} {a!r:.60}")
+    return a.item()
+
+
+def _finite(data: dict[str, np.ndarray], key: str, source: str, ndim: int) -> np.ndarray:
+    a = np.asarray(data[key])
+    if a.ndim != ndim or a.dtype.kind not in "iuf" or 0 in a.shape:
+        raise PolicyFileError(
+            f"{source}: {key} must be a non-empty {ndim}-d real array, got "
+            f"{a.dtype} of shape {a.shape}"
+        )
+    if not np.all(np.isfinite(a)):
+        raise PolicyFileError(f"{source}: {key} holds non-finite values")
+    return a

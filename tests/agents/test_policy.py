@@ -32,9 +32,19 @@ def test_fixture_policy_runs_through_make(tmp_path):
 
 
 def test_tanh_squash_scales_to_bounds(tmp_path):
-    path = save_policy(tmp_path / "sac.npz", env_id="x", env_kwargs="{}", algo="sac",
-                       activation="relu", n_layers=1, w0=np.array([[100.0]]), b0=np.zeros(1),
-                       squash="tanh", action_low=np.array([-0.5]), action_high=np.array([1.0]))
+    path = save_policy(
+        tmp_path / "sac.npz",
+        env_id="x",
+        env_kwargs="{}",
+        algo="sac",
+        activation="relu",
+        n_layers=1,
+        w0=np.array([[100.0]]),
+        b0=np.zeros(1),
+        squash="tanh",
+        action_low=np.array([-0.5]),
+        action_high=np.array([1.0]),
+    )
     p = load_policy(path)
     assert p.predict(np.array([1.0]))[0][0] == pytest.approx(1.0)
     assert p.predict(np.array([-1.0]))[0][0] == pytest.approx(-0.5)
@@ -51,9 +61,18 @@ def test_missing_and_corrupt_files_raise_clearly(tmp_path):
     with pytest.raises(PolicyFileError, match="missing keys"):
         load_policy(tmp_path / "partial.npz")
     with pytest.raises(PolicyFileError, match="w1"):
-        save_policy(tmp_path / "x.npz", env_id="x", env_kwargs="{}", activation="tanh",
-                    n_layers=2, w0=np.ones((2, 3)), b0=np.zeros(2), squash="clip",
-                    action_low=-np.ones(1), action_high=np.ones(1))
+        save_policy(
+            tmp_path / "x.npz",
+            env_id="x",
+            env_kwargs="{}",
+            activation="tanh",
+            n_layers=2,
+            w0=np.ones((2, 3)),
+            b0=np.zeros(2),
+            squash="clip",
+            action_low=-np.ones(1),
+            action_high=np.ones(1),
+        )
 
 
 def test_wrong_observation_size_for_env(tmp_path):
@@ -65,9 +84,122 @@ def test_wrong_observation_size_for_env(tmp_path):
 def test_env_options_drop_how_the_policy_was_trained(tmp_path):
     trained = {"preview": 50, "road": {"type": "Mix"}, "speed": [5, 30],
                "reward_weights": {"handling": 8.0}}  # fmt: skip
-    path = save_policy(tmp_path / "p.npz", env_id="x", env_kwargs=json.dumps(trained), algo="ppo",
-                       activation="tanh", n_layers=1, w0=np.zeros((1, 56)), b0=np.zeros(1),
-                       squash="clip", action_low=np.array([-1.0]), action_high=np.array([1.0]))
+    path = save_policy(
+        tmp_path / "p.npz",
+        env_id="x",
+        env_kwargs=json.dumps(trained),
+        algo="ppo",
+        activation="tanh",
+        n_layers=1,
+        w0=np.zeros((1, 56)),
+        b0=np.zeros(1),
+        squash="clip",
+        action_low=np.array([-1.0]),
+        action_high=np.array([1.0]),
+    )
     p = load_policy(path)
     assert p.env_kwargs == trained
     assert p.env_options == {"preview": 50}
+
+
+def _valid_arrays() -> dict:
+    return {
+        "format": np.asarray(FORMAT), "env_id": np.asarray("macpherson_gym/QuarterCar-v0"),
+        "env_kwargs": np.asarray("{}"), "algo": np.asarray("ppo"),
+        "activation": np.asarray("tanh"), "n_layers": np.asarray(2),
+        "w0": np.ones((3, 5)), "b0": np.zeros(3), "w1": np.ones((1, 3)), "b1": np.zeros(1),
+        "squash": np.asarray("clip"), "action_low": -np.ones(1), "action_high": np.ones(1),
+        "obs_mean": np.zeros(5), "obs_var": np.ones(5), "obs_epsilon": np.asarray(1e-8),
+        "obs_clip": np.asarray(10.0),
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"w1": np.array([[1.0, np.nan, 0.0]])}, "w1"),
+        ({"b0": np.zeros(4)}, "b0"),
+        ({"w1": np.ones((1, 4))}, "w1"),
+        ({"action_low": np.array([2.0])}, "action_low"),
+        ({"action_high": np.ones(2)}, "action_high"),
+        ({"n_layers": np.asarray(10**9)}, "n_layers"),
+        ({"n_layers": np.asarray(1.5)}, "n_layers"),
+        ({"n_layers": np.asarray(1)}, "w1"),
+        ({"payload": np.zeros(1)}, "payload"),
+        ({"mean_clip": np.asarray("abc")}, "mean_clip"),
+        ({"action_scale": np.asarray(np.inf)}, "action_scale"),
+        ({"action_scale": np.asarray(-0.5)}, "action_scale"),
+        ({"obs_var": -np.ones(5)}, "obs_var"),
+        ({"obs_mean": np.zeros(4)}, "obs_mean"),
+        ({"obs_clip": np.asarray([1.0, 2.0])}, "obs_clip"),
+        ({"w0": np.ones((3, 5), complex)}, "w0"),
+        ({"env_kwargs": np.asarray("[1, 2]")}, "env_kwargs"),
+        ({"activation": np.asarray(3)}, "activation"),
+    ],
+)
+def test_inconsistent_or_hostile_files_name_the_field(tmp_path, change, field):
+    arrays = _valid_arrays() | change
+    np.savez(tmp_path / "p.npz", **arrays)
+    with pytest.raises(PolicyFileError, match=field):
+        load_policy(tmp_path / "p.npz")
+    with pytest.raises(PolicyFileError, match=field):
+        save_policy(tmp_path / "q.npz", **arrays)
+    assert not (tmp_path / "q.npz").exists()
+
+
+def test_partial_normalisation_is_refused(tmp_path):
+    arrays = _valid_arrays()
+    del arrays["obs_clip"]
+    np.savez(tmp_path / "p.npz", **arrays)
+    with pytest.raises(PolicyFileError, match="obs_clip"):
+        load_policy(tmp_path / "p.npz")
+
+
+def test_a_compressed_bomb_is_refused_before_it_is_allocated(tmp_path):
+    """A 40 MB member that compresses to ~40 kB: refused from its header, nothing allocated."""
+    import tracemalloc
+    import zipfile
+
+    path = tmp_path / "bomb.npz"
+    header = {"descr": "<f8", "fortran_order": False, "shape": (5, 10**6)}
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for key, value in _valid_arrays().items():
+            if key == "w0":
+                with z.open("w0.npy", "w", force_zip64=True) as fp:
+                    np.lib.format.write_array_header_1_0(fp, header)
+                    chunk = bytes(2**20)
+                    for _ in range(40):
+                        fp.write(chunk)
+            else:
+                with z.open(f"{key}.npy", "w") as fp:
+                    np.lib.format.write_array(fp, np.asarray(value))
+    assert path.stat().st_size < 200_000
+    tracemalloc.start()
+    with pytest.raises(PolicyFileError, match="w0 declares 40000000 bytes"):
+        load_policy(path)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 4 * 2**20
+
+
+def test_a_member_that_lies_about_its_shape_is_refused(tmp_path):
+    """A header declaring 8 GB over a few bytes of data: refused before any allocation."""
+    import zipfile
+
+    path = tmp_path / "liar.npz"
+    with zipfile.ZipFile(path, "w") as z:
+        for key, value in _valid_arrays().items():
+            with z.open(f"{key}.npy", "w") as fp:
+                if key == "b0":
+                    header = {"descr": "<f8", "fortran_order": False, "shape": (10**9,)}
+                    np.lib.format.write_array_header_1_0(fp, header)
+                    fp.write(bytes(24))
+                else:
+                    np.lib.format.write_array(fp, np.asarray(value))
+    with pytest.raises(PolicyFileError, match="b0 declares"):
+        load_policy(path)
+
+
+def test_the_valid_fixture_of_these_tests_loads(tmp_path):
+    np.savez(tmp_path / "p.npz", **_valid_arrays())
+    assert load_policy(tmp_path / "p.npz").obs_dim == 5

@@ -22,13 +22,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
 
 from . import metrics
 from .roads import ISO8608, Bump, Pothole, Road, Step
+
+if TYPE_CHECKING:
+    from .envs.suspension_env import SuspensionEnv
 
 __all__ = [
     "Scenario",
@@ -102,7 +105,7 @@ def rollout(
         ``dt``.
     """
     obs, info = env.reset(seed=seed, options=options)
-    core = env.unwrapped
+    core = cast("SuspensionEnv", env.unwrapped)
     rows: dict[str, list] = {}
     state, start, done = None, True, False
     failure = ""
@@ -117,7 +120,7 @@ def rollout(
             break
         row = {k: v for k, v in info.items() if isinstance(v, float)}
         row.update({f"term_{k}": v for k, v in info["reward_terms"].items()})
-        row["reward"] = reward
+        row["reward"] = float(reward)
         row["action"] = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1, 1))
         x = core.get_state()["x"]
         row["strut_rate_mps"] = float(core.model.strut_rate(x[:-1], core.params))
@@ -133,7 +136,7 @@ def rollout(
 
 def episode_metrics(env: gym.Env, out: dict[str, np.ndarray], scenario: Scenario | None = None):
     """Metrics of one rollout: :func:`metrics.summarize` plus cost and event responses."""
-    p = env.unwrapped.params
+    p = cast("SuspensionEnv", env.unwrapped).params
     dt = float(out["dt"])
     result = metrics.summarize(
         body_acc_mps2=out["body_acc_mps2"],

@@ -59,7 +59,10 @@ WAVINESS = 2.0  # [-] ISO 8608 exponent w
 class Road(Protocol):
     """What an env needs from a road."""
 
-    length_m: float  # [m] available road length (inf for unbounded roads)
+    @property
+    def length_m(self) -> float:
+        """[m] available road length (inf for unbounded roads)."""
+        ...
 
     def realize(
         self, x_m: np.ndarray, speed_mps: float, rng: np.random.Generator, resolution_s: float

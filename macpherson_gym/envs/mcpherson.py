@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 from ..models import mcpherson
 from ..rewards import RewardWeights
 from .suspension_env import SuspensionEnv
@@ -109,7 +112,7 @@ class McPhersonEnv(SuspensionEnv):
     - v0: initial release.
     """
 
-    model = mcpherson
+    model: ClassVar[ModuleType] = mcpherson
     default_preset = "ride"
     default_weights = MCPHERSON_WEIGHTS
     has_camber = True

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import ClassVar
+
 from ..models import quarter_car
 from ..rewards import RewardWeights
 from .suspension_env import SuspensionEnv
@@ -111,7 +114,7 @@ class QuarterCarEnv(SuspensionEnv):
     - v0: initial release.
     """
 
-    model = quarter_car
+    model: ClassVar[ModuleType] = quarter_car
     default_preset = "swift"
     default_weights = QUARTER_CAR_WEIGHTS
     has_camber = False

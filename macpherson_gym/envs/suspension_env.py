@@ -32,6 +32,7 @@ from .observation import channels, observation_names
 from .step_kernel import I_FAILURE, I_TRUNCATED, INFO_OFFSET, N_INFO, PAST_END, STEP, step_serial
 
 if TYPE_CHECKING:
+    from ..render import Viewer
     from .linear_model import LinearModel
 
 __all__ = [
@@ -64,7 +65,8 @@ def info_indices(keys: tuple[str, ...]) -> list[int]:
 class SuspensionEnv(gym.Env):
     """Base class: see :class:`~macpherson_gym.envs.QuarterCarEnv` for the documentation."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
+    _viewer: Viewer | None  # set by the first render() in "human" mode
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
     model: ClassVar[ModuleType]
     default_preset: ClassVar[str]
     default_weights: ClassVar[RewardWeights]
@@ -320,15 +322,17 @@ class SuspensionEnv(gym.Env):
                                    road_window(road_z, spacing, i),
                                    time_s=self._k * self.integrator.dt)  # fmt: skip
         if self.render_mode == "human":
-            if getattr(self, "_viewer", None) is None:
-                self._viewer = Viewer(self.metadata["render_fps"])
-            self._viewer.show(rgb)
+            viewer = getattr(self, "_viewer", None)
+            if viewer is None:
+                viewer = self._viewer = Viewer(self.metadata["render_fps"])
+            viewer.show(rgb)
             return None
         return rgb
 
     def close(self) -> None:
-        if getattr(self, "_viewer", None) is not None:
-            self._viewer.close()
+        viewer: Viewer | None = getattr(self, "_viewer", None)
+        if viewer is not None:
+            viewer.close()
             self._viewer = None
         super().close()
 

@@ -96,10 +96,8 @@ def jit(function=None, *, inline: bool = False):
     lets the optimiser drop what a caller does not use and avoids the call overhead; use it for
     the small functions of the hot paths.
     """
-    options = {"cache": True, "error_model": "numpy", "inline": "always" if inline else "never"}
-    if function is None:
-        return lambda f: numba.njit(**options)(f)
-    return numba.njit(**options)(function)
+    decorate = numba.njit(cache=True, error_model="numpy", inline="always" if inline else "never")
+    return decorate if function is None else decorate(function)
 
 
 def stack_params(values) -> np.ndarray:
@@ -190,7 +188,7 @@ def broadcast_rows(arrays, vector: tuple[bool, ...]):
     )
     m = int(np.prod(shape, dtype=np.int64))
     rows = [
-        np.require(np.broadcast_to(a, shape + a.shape[-1:] if v else shape), requirements="CW")
+        np.require(np.broadcast_to(a, shape + a.shape[-1:] if v else shape), None, ("C", "W"))
         for a, v in zip(arrays, vector, strict=True)
     ]
     return shape, [r.reshape((m, -1) if v else (m,)) for r, v in zip(rows, vector, strict=True)]

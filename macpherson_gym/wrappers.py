@@ -84,7 +84,9 @@ def passive_episode_cost(env: gym.Env) -> float:
     ``env`` itself, its random generator included, is untouched.
     """
     sim = copy.deepcopy(env.unwrapped)
-    zero = np.zeros(sim.action_space.shape, sim.action_space.dtype)
+    space = sim.action_space
+    assert isinstance(space, gym.spaces.Box)  # the suspension envs' action space
+    zero = np.zeros(space.shape, space.dtype)
     total, n = 0.0, 0
     while True:
         _, reward, terminated, truncated, _ = sim.step(zero)

@@ -63,6 +63,7 @@ class QuarterCarEnv(SuspensionEnv):
     |-------------|-----------------------------------------------------|----------------|
     | comfort     | body acceleration / (1 m/s^2)                       | 1.0            |
     | handling    | dynamic tyre load / static tyre load                | 40.0           |
+    | camber      | always 0: the quarter car has no camber             | 0.0            |
     | travel      | suspension travel / travel limit                    | 14.0           |
     | effort      | action (force command / force limit)                | 0.896          |
     | bump_stop   | bump-stop penetration / 0.01 m                      | 0.896          |
@@ -97,18 +98,32 @@ class QuarterCarEnv(SuspensionEnv):
     episode's concrete road) and ``speed_mps``.
 
     ## Arguments
-    ``gym.make("macpherson_gym/QuarterCar-v0", **options)`` with keyword options:
-    ``preset`` or ``params`` (:class:`~macpherson_gym.models.quarter_car.QuarterCarParams`),
-    ``road`` (default ``Mix()``; a road, or a spec dict as in :mod:`~macpherson_gym.road_spec`),
-    ``speed`` (m/s, or a (low, high) range; default (10, 30)),
-    ``dt`` (0.01 s), ``substeps`` (4), ``duration_s`` (10), ``actuator``
-    (:class:`~macpherson_gym.actuator.ActuatorConfig`, a dict of its fields, or
-    ``"semi_active"``), ``observation`` (``"state"`` | ``"sensors"``), ``preview`` (0),
-    ``sensor_noise`` (0), ``reward_weights`` (``RewardWeights`` or a dict of overrides),
-    ``randomize`` (``{"ms": (0.9, 1.3), ...}``: per-episode scale factors). Unknown options raise
-    ``ValueError``. ``reset(options={"road": ..., "speed": ...})`` overrides road and speed for
-    one episode. ``get_state()``/``set_state()`` copy and restore the simulation state;
-    ``linear_model()`` publishes the linearisation of exactly what is simulated.
+    ``gym.make("macpherson_gym/QuarterCar-v0", **options)``, keyword options only (unknown
+    options raise ``ValueError``):
+
+    | Option             | Default             | Meaning                                         |
+    |--------------------|---------------------|-------------------------------------------------|
+    | ``preset``         | ``"swift"``         | parameter preset: ``"swift"`` or ``"benchmark"``|
+    | ``params``         | None                | ``QuarterCarParams``, instead of ``preset``     |
+    | ``road``           | ``Mix()``           | a road, or a spec dict (``road_spec``)          |
+    | ``speed``          | ``(10, 30)``        | m/s, or a (low, high) range drawn per episode   |
+    | ``dt``             | 0.01                | control period [s]                              |
+    | ``substeps``       | 4                   | RK4 substeps per control period                 |
+    | ``duration_s``     | 10                  | episode length [s]                              |
+    | ``actuator``       | ``ActuatorConfig()``| config, dict of its fields, or ``"semi_active"``|
+    | ``observation``    | ``"state"``         | ``"state"`` or ``"sensors"``                    |
+    | ``preview``        | 0                   | road heights observed ahead [control steps]     |
+    | ``sensor_noise``   | 0                   | sensor noise std (scaled units), ``"sensors"``  |
+    | ``reward_weights`` | None                | ``RewardWeights`` or a dict of overrides        |
+    | ``randomize``      | None                | ``{"ms": (0.9, 1.3), ...}``: per-episode factors|
+    | ``render_mode``    | None                | ``"rgb_array"`` (front view) or ``"human"``     |
+    | ``info_loads``     | False               | McPherson-v0 only: component loads in ``info``  |
+
+    Classes: :class:`~macpherson_gym.models.quarter_car.QuarterCarParams`,
+    :class:`~macpherson_gym.actuator.ActuatorConfig`, :mod:`~macpherson_gym.road_spec`.
+    ``reset(options={"road": ..., "speed": ...})`` overrides road and speed for one episode.
+    ``get_state()``/``set_state()`` copy and restore the simulation state; ``linear_model()``
+    publishes the linearisation of exactly what is simulated.
 
     ## Version History
     - v0: initial release.

@@ -20,7 +20,9 @@ def test_every_agent_rejects_wrong_observation_shape(env_id, name):
     assert action.shape == (1,) and action.dtype == np.float32 and state is None
     batch, _ = agent.predict(np.stack([obs, obs, obs]))
     assert batch.shape == (3, 1)
-    np.testing.assert_array_equal(batch[0], action)
+    # the batch goes through another BLAS call (gemm, not gemv), whose float64 results agree to
+    # a few eps; the float32 cast can then split them by one float32 ulp (2**-23 relative)
+    np.testing.assert_allclose(batch[0], action, rtol=2.0**-23, atol=1e-12)
     with pytest.raises(ValueError, match="shape"):
         agent.predict(np.zeros(obs.size + 1))
     with pytest.raises(ValueError, match="finite"):

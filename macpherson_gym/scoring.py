@@ -5,17 +5,50 @@ same road seeds, so ratios and scores are formed seed by seed (paired) before av
 mean carries a 95 % confidence interval over road seeds (Student t; deterministic events have
 one run and no interval). A suite's cost is the mean over scenarios of the ratio to passive,
 never a sum (a rough road would outweigh a smooth one by orders of magnitude).
+
+The passive and LQR costs of every suite episode are stored with the library
+(``data/reference_costs.json``, written by ``python -m benchmarks.reference_costs``), so
+:func:`suite_cost` and :func:`suite_score` normalise a policy's records without running the
+baselines.
+
+Examples
+--------
+>>> from macpherson_gym.scoring import reference_costs, suite_score
+>>> passive = reference_costs("macpherson_gym/QuarterCar-v0", "passive")
+>>> records = [{"scenario": sc, "seed": s, "cost": c}
+...            for sc, seeds in passive.items() for s, c in seeds.items()]
+>>> suite_score(records, "macpherson_gym/QuarterCar-v0")  # passive scores 0
+0.0
 """
 
 from __future__ import annotations
 
+import functools
+import json
+import pathlib
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from scipy import stats
 
-__all__ = ["mean_ci", "by_scenario", "ratio_to", "normalised_score", "suite_summary"]
+from .evaluation import SUITE_VERSION
+
+__all__ = [
+    "mean_ci",
+    "by_scenario",
+    "ratio_to",
+    "normalised_score",
+    "suite_summary",
+    "reference_costs",
+    "suite_cost",
+    "suite_score",
+]
+
+REFERENCE_COSTS_FILE = pathlib.Path(__file__).resolve().parent / "data" / "reference_costs.json"
+REFERENCE_COSTS_FORMAT = "macpherson_gym.reference_costs/1"
+#: the controllers whose costs are stored: the score's 0 and its 1
+REFERENCE_NAMES = ("passive", "lqr")
 
 Records = Sequence[Mapping[str, Any]]
 
@@ -92,9 +125,83 @@ def suite_summary(
             suite[f"{key}_ratio"] = float(np.mean([r[f"{key}_ratio"] for r in scen_rows]))
         rows.extend(scen_rows + [suite])
     if ref is not None:
-        ref_ratio = next(r["cost_ratio"] for r in rows
-                         if r["controller"] == reference and r["scenario"] == "suite")  # fmt: skip
+        ref_ratio = next(
+            r["cost_ratio"]
+            for r in rows
+            if r["controller"] == reference and r["scenario"] == "suite"
+        )
         for r in rows:
             if r["scenario"] == "suite" and "cost_ratio" in r:
                 r["score"] = (1.0 - r["cost_ratio"]) / (1.0 - ref_ratio)
     return rows
+
+
+@functools.cache
+def _stored_costs() -> dict[str, Any]:
+    data = json.loads(REFERENCE_COSTS_FILE.read_text())
+    if data.get("format") != REFERENCE_COSTS_FORMAT:
+        raise ValueError(f"{REFERENCE_COSTS_FILE}: format must be {REFERENCE_COSTS_FORMAT!r}")
+    return data
+
+
+def reference_costs(env_id: str, controller: str = "passive") -> dict[str, dict[int, float]]:
+    """Stored ``{scenario: {seed: cost}}`` of ``controller`` on the current suite for ``env_id``.
+
+    ``controller`` is one of :data:`REFERENCE_NAMES`; ``env_id`` a full id such as
+    ``"macpherson_gym/McPherson-v0"``. The costs belong to :data:`~.evaluation.SUITE_VERSION`.
+    """
+    data = _stored_costs()
+    if data["suite_version"] != SUITE_VERSION:
+        raise ValueError(
+            f"the stored reference costs are for {data['suite_version']}, the suite "
+            f"is {SUITE_VERSION}: rerun python -m benchmarks.reference_costs"
+        )
+    if env_id not in data["envs"]:
+        raise ValueError(f"env_id must be one of {sorted(data['envs'])}, got {env_id!r}")
+    if controller not in REFERENCE_NAMES:
+        raise ValueError(f"controller must be one of {REFERENCE_NAMES}, got {controller!r}")
+    table = data["envs"][env_id][controller]
+    return {sc: {int(s): float(c) for s, c in seeds.items()} for sc, seeds in table.items()}
+
+
+def suite_cost(records: Records, env_id: str) -> float:
+    """A policy's suite cost: the mean over scenarios of its mean cost ratio to passive.
+
+    ``records`` (from :func:`~.evaluation.evaluate` on the whole suite, default seeds) must hold
+    exactly the stored episodes: every scenario and road seed, each once. Ratios are to the
+    stored passive cost of the same episode.
+    """
+    passive = reference_costs(env_id, "passive")
+    seen = {(r["scenario"], int(r["seed"])) for r in records}
+    wanted = {(sc, s) for sc, seeds in passive.items() for s in seeds}
+    if seen != wanted or len(records) != len(wanted):
+        missing, extra = sorted(wanted - seen)[:3], sorted(seen - wanted)[:3]
+        raise ValueError(
+            f"records must cover the {len(wanted)} suite episodes once each "
+            f"(missing e.g. {missing}, not in the suite e.g. {extra})"
+        )
+    ratios = ratio_to(
+        records,
+        [
+            {"scenario": sc, "seed": s, "cost": c}
+            for sc, seeds in passive.items()
+            for s, c in seeds.items()
+        ],
+        "cost",
+    )
+    return float(np.mean([np.mean(v) for v in ratios.values()]))
+
+
+def suite_score(records: Records, env_id: str) -> float:
+    """Normalised suite score: 0 for passive, 1 for LQR, from the suite cost ratios.
+
+    ``(1 - suite_cost(records)) / (1 - suite_cost(LQR))``, with LQR's from the stored costs.
+    Per-scenario scores flip sign where LQR is worse than passive, so they are not the headline.
+    """
+    lqr = reference_costs(env_id, "lqr")
+    lqr_records = [
+        {"scenario": sc, "seed": s, "cost": c}
+        for sc, seeds in lqr.items()
+        for s, c in seeds.items()
+    ]
+    return (1.0 - suite_cost(records, env_id)) / (1.0 - suite_cost(lqr_records, env_id))

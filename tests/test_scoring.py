@@ -42,3 +42,46 @@ def test_suite_is_mean_of_ratios_not_sum():
         r for r in rows if r["controller"] == "passive" and r["scenario"] == "suite"
     )
     assert passive_suite["score"] == pytest.approx(0.0)
+
+
+# ----- stored reference costs ---------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("env_id", "controller", "scenario_index", "seed_offset"),
+    [
+        ("macpherson_gym/QuarterCar-v0", "passive", 7, 3),  # ISO-C@20, fourth road seed
+        ("macpherson_gym/McPherson-v0", "lqr", 0, 1),  # ISO-A@10, second road seed
+        ("macpherson_gym/McPherson-v0", "passive", 13, 0),  # bump-5cm@10
+    ],
+)
+def test_stored_reference_costs_are_recomputed_by_a_rollout(
+    env_id, controller, scenario_index, seed_offset
+):
+    import gymnasium as gym
+
+    import agents
+    from macpherson_gym.evaluation import EVAL_SEED_BASE, SUITE, episode_metrics, rollout
+    from macpherson_gym.scoring import reference_costs
+
+    sc = SUITE[scenario_index]
+    seed = EVAL_SEED_BASE + 1000 * scenario_index + seed_offset
+    env = gym.make(env_id, road=sc.road, speed=sc.speed_mps, duration_s=sc.duration_s)
+    cost = episode_metrics(env, rollout(env, agents.make(controller, env), seed=seed), sc)["cost"]
+    assert cost == pytest.approx(reference_costs(env_id, controller)[sc.name][seed], rel=1e-9)
+
+
+def test_suite_score_is_0_for_passive_1_for_lqr_and_needs_the_whole_suite():
+    from macpherson_gym.scoring import reference_costs, suite_cost, suite_score
+
+    env_id = "macpherson_gym/QuarterCar-v0"
+    passive, lqr = (_recs(reference_costs(env_id, n)) for n in ("passive", "lqr"))
+    assert suite_cost(passive, env_id) == 1.0
+    assert suite_score(passive, env_id) == 0.0
+    assert suite_score(lqr, env_id) == pytest.approx(1.0, rel=1e-12)
+    halved = [dict(r, cost=0.5 * r["cost"]) for r in passive]
+    assert suite_cost(halved, env_id) == pytest.approx(0.5, rel=1e-12)
+    with pytest.raises(ValueError, match="missing"):
+        suite_cost(passive[1:], env_id)
+    with pytest.raises(ValueError, match="once each"):
+        suite_cost(passive + passive[:1], env_id)
+    with pytest.raises(ValueError, match="env_id"):
+        reference_costs("CartPole-v1")

@@ -10,7 +10,9 @@ def test_compare_quick_writes_report(tmp_path):
     cmd = [sys.executable, "-m", "benchmarks.compare", "--quick", "--envs",
            "macpherson_gym/QuarterCar-v0", "--seeds", "1", "--opt-evals", "4",
            "--opt-episodes", "1", "--out", str(tmp_path)]  # fmt: skip
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    # a guard against a hang, not a speed check: ~110 s on 2 shared x86 cores, more on a slow
+    # ARM runner or with a cold numba cache (every kernel compiled first)
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-3000:]
     summary = (tmp_path / "summary.md").read_text()
     for name in ("passive", "passive_opt", "skyhook", "lqr", "lqr_preview"):

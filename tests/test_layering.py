@@ -1,6 +1,7 @@
 """The library's layers import only what they may."""
 
 import ast
+import os
 import pathlib
 import subprocess
 import sys
@@ -33,5 +34,11 @@ def test_library_never_imports_training_stack():
         "bad = {'torch', 'stable_baselines3', 'agents', 'train', 'benchmarks'} & set(sys.modules);"
         "print(sorted(bad)); sys.exit(1 if bad else 0)"
     )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd="/")
+    # from another directory, so that nothing is imported from it; yet the package under test
+    import macpherson_gym
+
+    package_dir = str(pathlib.Path(macpherson_gym.__file__).resolve().parents[1])
+    path = os.pathsep.join(filter(None, [package_dir, os.environ.get("PYTHONPATH")]))
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd="/",
+                         env={**os.environ, "PYTHONPATH": path})  # fmt: skip
     assert res.returncode == 0, res.stdout + res.stderr

@@ -1,6 +1,7 @@
 """The compiled kernels: cached across processes, and every one in a guarded kernel file."""
 
 import json
+import os
 import pathlib
 import subprocess
 import sys
@@ -23,8 +24,10 @@ print(json.dumps({d.__name__: [sum(d.stats.cache_hits.values()), sum(d.stats.cac
 
 
 def _fresh_process_stats():
+    # run from another directory, yet import the package this process imported (installed or not)
+    path = os.pathsep.join(filter(None, [str(PACKAGE.parent), os.environ.get("PYTHONPATH")]))
     res = subprocess.run([sys.executable, "-c", FRESH_PROCESS], capture_output=True, text=True,
-                         cwd="/", check=True)  # fmt: skip
+                         cwd="/", check=True, env={**os.environ, "PYTHONPATH": path})  # fmt: skip
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 

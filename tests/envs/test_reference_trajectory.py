@@ -41,6 +41,10 @@ def test_rollout_matches_stored_reference(env_id):
         )
     ref = np.load(path)
     got = _record(env_id)
+    # not bit for bit: the files come from one machine, and the ISO road's FFT and the kernels'
+    # libm (sin, cos, atan2) differ by ulps elsewhere, which moves the float64 rewards by ~1e-13
+    # relative (measured with 1-100 ulp road perturbations); the observations are float32, so
+    # rtol 1e-6 is ~8 float32 ulps, and rtol 1e-9 on the rewards still catches any real drift
     np.testing.assert_allclose(got["obs"], ref["obs"], rtol=1e-6, atol=1e-7)
     np.testing.assert_allclose(got["reward"], ref["reward"], rtol=1e-9, atol=1e-12)
 

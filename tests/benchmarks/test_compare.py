@@ -1,9 +1,11 @@
 """The comparison benchmark runs end to end (a small version) and writes its report."""
 
+import os
 import subprocess
 import sys
 
 import agents
+from tests.conftest import ROOT
 
 
 def test_compare_quick_writes_report(tmp_path):
@@ -12,7 +14,9 @@ def test_compare_quick_writes_report(tmp_path):
            "--opt-episodes", "1", "--out", str(tmp_path)]  # fmt: skip
     # a guard against a hang, not a speed check: ~110 s on 2 shared x86 cores, more on a slow
     # ARM runner or with a cold numba cache (every kernel compiled first)
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=1800)
+    path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))  # benchmarks/
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=1800,
+                         env={**os.environ, "PYTHONPATH": path})  # fmt: skip
     assert res.returncode == 0, res.stderr[-3000:]
     summary = (tmp_path / "summary.md").read_text()
     for name in ("passive", "passive_opt", "skyhook", "lqr", "lqr_preview"):

@@ -1,19 +1,9 @@
 """Shared fixtures."""
 
-import pathlib
-import sys
-
 import gymnasium as gym
 import pytest
 
-# agents/, benchmarks/ and tests/ live at the repository root and are not installed: make them
-# importable whatever the working directory and however pytest was started (`pytest` does not
-# put the working directory on sys.path, `python -m pytest` does)
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
-
-import macpherson_gym  # noqa: E402, F401  (registers the envs)
+import macpherson_gym  # noqa: F401  (registers the envs)
 
 ENV_IDS = ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0"]
 

@@ -7,7 +7,7 @@ speed, parameter factors, road) and step them with one kernel call (:meth:`Episo
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -19,7 +19,7 @@ from ..road_spec import road_from_spec
 from . import step_kernel
 from .observation import PREVIEW_SCALE_M
 
-__all__ = ["EpisodeBatch", "RESET_OPTIONS", "ROAD_DTYPES"]
+__all__ = ["Episode", "EpisodeBatch", "RESET_OPTIONS", "ROAD_DTYPES"]
 
 RESET_OPTIONS = ("road", "speed")
 ROAD_DTYPES = ("float64", "float32")
@@ -52,6 +52,17 @@ def _config(env, columns: dict[str, int]) -> np.ndarray:
     scales = [scale for _, scale in env._channels]
     indices = [OUTPUTS.index(name) for name, _ in env._channels]
     return np.array([float(values[name]) for name in step_kernel.CONFIG] + scales + indices)
+
+
+class Episode(NamedTuple):
+    """A drawn episode, not yet in a batch (:meth:`EpisodeBatch.draw`)."""
+
+    params: Any  # the model parameters (randomised)
+    road: Any  # the concrete road (sampled)
+    speed: float  # [m/s]
+    n_steps: int  # control steps
+    road_z: np.ndarray  # road height [m] and rate [m/s] on the grid, in the batch's dtype
+    road_zd: np.ndarray
 
 
 class EpisodeBatch:
@@ -109,6 +120,15 @@ class EpisodeBatch:
         """Draw episode ``i`` from ``rng`` (speed, parameters, road) and mark it for the kernel.
 
         ``options`` may override ``road`` and ``speed`` for this episode; unknown keys raise.
+        The same as ``commit(i, draw(rng, options))``.
+        """
+        self.commit(i, self.draw(rng, options))
+
+    def draw(self, rng: np.random.Generator, options: dict[str, Any] | None) -> Episode:
+        """Draw an episode from ``rng`` (speed, parameters, road) without touching the batch.
+
+        Every check (options, road length) is made here, so :meth:`commit` cannot fail: the
+        vector env draws all the episodes of a reset before it commits any.
         """
         env = self.env
         options = dict(options or {})
@@ -131,11 +151,21 @@ class EpisodeBatch:
         n_points = sim.road_grid_points(integ, n_steps, env.preview)
         x_m = np.arange(n_points) * (0.5 * speed * integ.h)
         z, slope = road.realize(x_m, speed, rng, 2.0 * integ.h)
-        self.road_z[i, :n_points] = z - z[0]
-        self.road_zd[i, :n_points] = speed * np.asarray(slope, dtype=float)
-        self.packed[i] = params.packed
-        self.counters[i, 1] = n_steps
-        self.params[i], self.roads[i], self.speeds[i] = params, road, speed
+        # in the batch's road dtype (the rounding of the assignment into it) and grid length
+        # now, to hold less and so that a road of the wrong length fails here
+        dtype, shape = self.road.dtype, (n_points,)
+        z = np.broadcast_to(np.asarray(z - z[0], dtype=dtype), shape)
+        zd = np.broadcast_to(np.asarray(speed * np.asarray(slope, dtype=float), dtype=dtype), shape)
+        return Episode(params, road, speed, n_steps, z, zd)
+
+    def commit(self, i: int, episode: Episode) -> None:
+        """Make ``episode`` (from :meth:`draw`) env ``i``'s and mark it for the kernel."""
+        n_points = episode.road_z.shape[0]
+        self.road_z[i, :n_points] = episode.road_z
+        self.road_zd[i, :n_points] = episode.road_zd
+        self.packed[i] = episode.params.packed
+        self.counters[i, 1] = episode.n_steps
+        self.params[i], self.roads[i], self.speeds[i] = episode.params, episode.road, episode.speed
         self.mode[i] = step_kernel.START
 
     def run(self, parallel: bool = False) -> None:

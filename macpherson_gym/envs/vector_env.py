@@ -14,6 +14,9 @@ It behaves exactly as ``SyncVectorEnv`` over N single envs does, bit for bit (th
 - truncation at the end of each episode (``duration_s``, or a finite road) happens inside;
 - ``reset(seed=s)`` seeds env ``i`` with ``s + i`` (a list gives one seed per env; None keeps the
   generators), ``options`` apply to every env and ``options["reset_mask"]`` restricts the reset;
+- episode starts are all or nothing: every new episode of a reset (or of a step's autoresets) is
+  drawn and checked before any is committed, so a reset that raises for one env (a bad seed or
+  option, a road that cannot be realised) changes no env, generators included;
 - ``infos`` are dicts of arrays with a boolean mask ``"_<key>"`` per key, as ``SyncVectorEnv``
   builds them from the single envs' infos (``reward_terms`` a nested dict of the same form;
   ``failure``, ``road`` as object arrays).
@@ -31,6 +34,8 @@ Options: those of the single env (same names and validation), plus ``road_dtype`
 defaults, 1.05 GB at N = 8192) at a relative rounding of the road input of 6e-8 (measured over
 10 s episodes: observations within 2.4e-7, rewards within 2e-6 relative; the tests bound it), and
 ``parallel`` (None: threads from :data:`PARALLEL_MIN_ENVS` envs, where they start to pay).
+Being all or nothing, episode starts hold the new roads until they commit them: when all N envs
+start at once, up to the road memory again for that moment.
 Many episodes starting at once (from :data:`THREADED_STARTS_MIN`) are drawn on threads too:
 their road synthesis (numpy FFTs) is most of the cost of an autoreset, and each env has its own
 generator and rows, so no number changes.
@@ -50,7 +55,8 @@ Examples
 from __future__ import annotations
 
 import os
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from typing import Any, ClassVar
 
 import numba
@@ -60,7 +66,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .._validation import check_range
-from .episode import EpisodeBatch
+from .episode import Episode, EpisodeBatch
 from .mcpherson import McPhersonEnv
 from .quarter_car import QuarterCarEnv
 from .step_kernel import SKIP
@@ -120,9 +126,11 @@ class SuspensionVectorEnv(VectorEnv):
         return tuple(self._generator(i) for i in range(self.num_envs))
 
     def _generator(self, i: int) -> np.random.Generator:
-        if self._generators[i] is None:
-            self._generators[i], _ = seeding.np_random()
-        return self._generators[i]
+        rng = self._generators[i]
+        if rng is None:
+            rng, _ = seeding.np_random()
+            self._generators[i] = rng
+        return rng
 
     def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
         if seed is None:
@@ -135,24 +143,33 @@ class SuspensionVectorEnv(VectorEnv):
         return seeds
 
     # ------------------------------------------------------------------ episodes
-    def start_envs(self, envs, seeds=None, options=None) -> None:
+    def start_envs(
+        self,
+        envs: Iterable[int],
+        seeds: Iterable[int | None] | None = None,
+        options: dict[str, Any] | Iterable[dict[str, Any] | None] | None = None,
+    ) -> None:
         """Draw new episodes for the envs ``envs`` (indices) and compute their first step.
 
         ``seeds`` (one per env in ``envs``, None entries keep a generator) and ``options``
         (one dict for all, or one per env) as for the single env's ``reset``; envs not listed
-        are left alone. Used by :meth:`reset` and by the SB3 adapter.
+        are left alone. Used by :meth:`reset` and by the SB3 adapter. All or nothing: if a
+        seed, an option or an episode draw fails for one env, it raises and no env changes
+        (states, roads, generators), as if it had not been called.
         """
         envs = [int(i) for i in envs]
+        if len(set(envs)) != len(envs) or not all(0 <= i < self.num_envs for i in envs):
+            raise ValueError(f"envs must be distinct indices in [0, {self.num_envs}), got {envs}")
         seeds = [None] * len(envs) if seeds is None else list(seeds)
         if options is None or isinstance(options, dict):
             options = [options] * len(envs)
-        batch = self._batch
-        batch.mode[:] = SKIP
-        for i, seed in zip(envs, seeds, strict=True):
-            if seed is not None:
-                self._generators[i], _ = seeding.np_random(seed)
-        self._draw_episodes(envs, options)
-        batch.run(self._parallel)
+        options = list(options)
+        if len(seeds) != len(envs) or len(options) != len(envs):
+            raise ValueError(f"give one seed and one options dict per env ({len(envs)} envs)")
+        drawn = self._draw_episodes(envs, seeds, options)
+        self._batch.mode[:] = SKIP
+        self._commit(envs, drawn)
+        self._run()
         self._autoreset[envs] = False
         self._add_noise(envs)
         self._started = True
@@ -194,9 +211,11 @@ class SuspensionVectorEnv(VectorEnv):
         restart = self._autoreset
         if not np.all(np.isfinite(a[~restart])):
             raise ValueError("actions must be finite (NaN or inf given)")
+        envs = np.flatnonzero(restart).tolist()
+        drawn = self._draw_episodes(envs, [None] * len(envs), [None] * len(envs))
         np.clip(a, -1.0, 1.0, out=batch.actions)
-        self._draw_episodes(np.flatnonzero(restart).tolist(), [None] * int(restart.sum()))
-        batch.run(self._parallel)
+        self._commit(envs, drawn)
+        self._run()
         failed = batch.flags[:, 0] > 0
         truncated = batch.flags[:, 1] > 0
         rewards = batch.info[:, 0].copy()
@@ -205,20 +224,59 @@ class SuspensionVectorEnv(VectorEnv):
         self._autoreset = failed | truncated
         return batch.obs.astype(np.float32), rewards, failed, truncated
 
-    def _draw_episodes(self, envs: list[int], options: list) -> None:
-        """Draw the new episodes of ``envs`` (:meth:`EpisodeBatch.start`), on threads if many.
+    def _draw_episodes(
+        self, envs: list[int], seeds: Sequence[int | None], options: Sequence[Any]
+    ) -> tuple[dict[int, np.random.Generator], list[Episode]]:
+        """Draw new episodes for ``envs`` (:meth:`EpisodeBatch.draw`), on threads if many.
 
-        Road synthesis (numpy FFTs, which release the GIL) dominates an episode start; every env
-        draws from its own generator into its own rows, so threads change no number.
+        Changes nothing but the generators' states, and on failure restores them before it
+        raises (the first env's error): with :meth:`_commit` after it, episode starts are all
+        or nothing. Returns the generators made for ``envs`` (seeded, or that had none) and the
+        episodes. Road synthesis (numpy FFTs, which release the GIL) dominates an episode
+        start; every env draws from its own generator, so threads change no number.
         """
-        start, generators = self._batch.start, [self._generator(i) for i in envs]
-        if len(envs) < THREADED_STARTS_MIN or self._pool_size < 2:
-            for i, rng, opts in zip(envs, generators, options, strict=True):
-                start(i, rng, opts)
-            return
-        if self._pool is None:
-            self._pool = ThreadPoolExecutor(self._pool_size)
-        list(self._pool.map(start, envs, generators, options))
+        made: dict[int, np.random.Generator] = {}
+        for i, seed in zip(envs, seeds, strict=True):
+            if seed is not None or self._generators[i] is None:
+                made[i], _ = seeding.np_random(seed)  # raises on a bad seed
+        generators = [made[i] if i in made else self._generator(i) for i in envs]
+        kept = [rng for i, rng in zip(envs, generators, strict=True) if i not in made]
+        saved = [rng.bit_generator.state for rng in kept]
+        draw = self._batch.draw
+        futures: list[Future[Episode]] = []
+        try:
+            if len(envs) < THREADED_STARTS_MIN or self._pool_size < 2:
+                episodes = [draw(rng, opts) for rng, opts in zip(generators, options, strict=True)]
+            else:
+                if self._pool is None:
+                    self._pool = ThreadPoolExecutor(self._pool_size)
+                futures = [self._pool.submit(draw, rng, opts) for rng, opts in
+                           zip(generators, options, strict=True)]  # fmt: skip
+                wait(futures)
+                episodes = [future.result() for future in futures]
+        except BaseException:
+            for future in futures:  # none may draw from a generator while it is restored
+                future.cancel()
+            wait(futures)
+            for rng, state in zip(kept, saved, strict=True):
+                rng.bit_generator.state = state
+            raise
+        return made, episodes
+
+    def _commit(
+        self, envs: list[int], drawn: tuple[dict[int, np.random.Generator], list[Episode]]
+    ) -> None:
+        """Make the episodes of :meth:`_draw_episodes` the envs' (cannot fail)."""
+        made, episodes = drawn
+        for i, rng in made.items():
+            self._generators[i] = rng
+        commit = self._batch.commit
+        for i, episode in zip(envs, episodes, strict=True):
+            commit(i, episode)
+
+    def _run(self) -> None:
+        """One kernel call over the batch."""
+        self._batch.run(self._parallel)
 
     def close_extras(self, **kwargs: Any) -> None:
         """Stop the threads that draw episodes."""

@@ -1,5 +1,6 @@
 """The native vector env against N single envs (SyncVectorEnv), and Gymnasium's conventions."""
 
+import threading
 import warnings
 
 import gymnasium as gym
@@ -167,6 +168,8 @@ def test_bad_input_raises(env_id):
         vec.step(np.zeros((3, 1)))
     with pytest.raises(ValueError, match="roadd"):
         vec.reset(options={"roadd": None})
+    with pytest.raises(ValueError, match="envs"):
+        vec.unwrapped.start_envs([1, 1])
 
 
 def test_float32_roads_stay_close_to_the_exact_grid(env_id):
@@ -184,3 +187,79 @@ def test_float32_roads_stay_close_to_the_exact_grid(env_id):
         worst = max(worst, float(np.max(np.abs(a.astype(float) - b))))
         np.testing.assert_allclose(rb, ra, rtol=1e-4, atol=1e-6)
     assert worst < 1e-5, worst  # observations are O(0.1-1)
+
+
+# ---------------------------------------------------------------- failed resets, threads, copies
+class _FailingRoad:
+    """A road whose ``fail_at``-th realisation raises (for one env of a batch), else a flat road."""
+
+    length_m = np.inf
+
+    def __init__(self, fail_at):
+        self.fail_at, self.calls, self._lock = fail_at, 0, threading.Lock()
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        with self._lock:
+            self.calls += 1
+            fail = self.calls == self.fail_at
+        if fail:
+            raise RuntimeError("this road fails")
+        return np.zeros(np.shape(x_m)), np.zeros(np.shape(x_m))
+
+    def __eq__(self, other):  # the same road for the infos, wherever it fails
+        return isinstance(other, _FailingRoad)
+
+    __hash__ = object.__hash__
+
+
+def _failed_resets(n):
+    """Resets that fail for env 3 only, after envs 0-2 got through (name: call, error)."""
+    return {
+        "bad_seed": (lambda v: v.reset(seed=[*range(3), -1, *range(4, n)]), gym.error.Error),
+        "bad_option_for_one_env": (
+            lambda v: v.unwrapped.start_envs(range(n), None, [None] * 3 + [{"speed": 500.0}]
+                                             + [None] * (n - 4)), ValueError),
+        "road_synthesis_fails": (lambda v: v.reset(seed=9, options={"road": _FailingRoad(4)}),
+                                 RuntimeError),
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize("n", [5, THREADED_STARTS_MIN + 2])  # episodes drawn serially, on threads
+@pytest.mark.parametrize("failure", list(_failed_resets(5)))
+def test_a_failed_reset_changes_no_env(env_id, failure, n):
+    """All or nothing: after a reset that fails for one env, every env continues as if it had
+    never been called (states, roads, pending autoresets, generators), against a twin."""
+    kwargs = {"duration_s": 0.1, "road": ISO8608("B"), "speed": (10.0, 30.0),
+              "randomize": {"ms": (0.9, 1.1)}}  # fmt: skip
+    vec, twin = (gym.make_vec(env_id, num_envs=n, **kwargs) for _ in range(2))
+    _assert_same(vec.reset(seed=1), twin.reset(seed=1), "reset")
+    rng = np.random.default_rng(5)
+    for t in range(10):  # to the end of the first episodes: autoresets pending
+        actions = rng.uniform(-1, 1, size=(n, 1))
+        _assert_same(vec.step(actions), twin.step(actions), f"step {t}")
+    assert vec.unwrapped._autoreset.all()
+    call, error = _failed_resets(n)[failure]
+    with pytest.raises(error):
+        call(vec)
+    for t in range(25):  # across two more autoresets of every env
+        actions = rng.uniform(-1, 1, size=(n, 1))
+        _assert_same(vec.step(actions), twin.step(actions), f"step {t} after the failed reset")
+    states = [[g.bit_generator.state for g in v.unwrapped.np_random] for v in (vec, twin)]
+    assert states[0] == states[1]
+
+
+def test_a_failed_autoreset_changes_no_env(env_id):
+    """An episode draw failing inside step() raises and changes nothing; the next step retries."""
+    n, kwargs = 5, {"duration_s": 0.05, "speed": (15.0, 25.0), "randomize": {"ms": (0.9, 1.1)}}
+    vec, twin = (
+        gym.make_vec(env_id, num_envs=n, road=road, **kwargs)
+        for road in (_FailingRoad(2 * n + 3), _FailingRoad(0))
+    )
+    _assert_same(vec.reset(seed=2), twin.reset(seed=2), "reset")
+    actions = np.full((n, 1), 0.5)
+    for t in range(11):  # 5-step episodes: the second autoreset is the next step
+        _assert_same(vec.step(actions), twin.step(actions), f"step {t}")
+    with pytest.raises(RuntimeError, match="this road fails"):  # env 2's draw in that autoreset
+        vec.step(actions)
+    for t in range(12):
+        _assert_same(vec.step(actions), twin.step(actions), f"step {t} after the failed step")

@@ -25,8 +25,10 @@ Threads: from :data:`PARALLEL_MIN_ENVS` envs (or with ``parallel=True``) the ker
 numba's threads. Unless ``NUMBA_THREADING_LAYER`` says otherwise, the vector env then selects
 numba's ``workqueue`` layer, whose idle threads sleep: OpenMP's spinning threads make every
 batch step wait for a time slice when another process or torch's own threads share the cores
-(measured 5-8x slower on 2 cores next to one busy process). That layer must not be driven from
-two Python threads at once.
+(measured 5-8x slower on 2 cores next to one busy process). That layer aborts the process when
+two Python threads launch parallel work at once, so every parallel kernel call of every vector
+env holds one process-wide lock: vector envs may be stepped from several threads (their kernel
+calls take turns; each uses all of numba's threads anyway), with the same numbers.
 
 Options: those of the single env (same names and validation), plus ``road_dtype``:
 ``"float64"`` (default) stores the realised roads exactly; ``"float32"`` halves their memory
@@ -55,6 +57,7 @@ Examples
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Iterable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from typing import Any, ClassVar
@@ -275,8 +278,12 @@ class SuspensionVectorEnv(VectorEnv):
             commit(i, episode)
 
     def _run(self) -> None:
-        """One kernel call over the batch."""
-        self._batch.run(self._parallel)
+        """One kernel call over the batch; parallel calls hold the process-wide kernel lock."""
+        if self._parallel:
+            with _kernel_lock:
+                self._batch.run(True)
+        else:
+            self._batch.run(False)
 
     def close_extras(self, **kwargs: Any) -> None:
         """Stop the threads that draw episodes."""
@@ -313,6 +320,21 @@ def _prefer_sleeping_threads() -> None:
     """Select numba's ``workqueue`` threading layer unless the user chose one (module docs)."""
     if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
         numba.config.THREADING_LAYER = "workqueue"
+
+
+#: Held around every parallel kernel call of every vector env: numba's ``workqueue`` layer aborts
+#: the process when two threads launch parallel work at once (module docs).
+_kernel_lock = threading.Lock()
+
+
+def _new_kernel_lock() -> None:
+    """A fresh lock in a forked child (the thread that held the parent's is not there)."""
+    global _kernel_lock
+    _kernel_lock = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_new_kernel_lock)
 
 
 class McPhersonVectorEnv(SuspensionVectorEnv):

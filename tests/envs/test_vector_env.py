@@ -1,5 +1,8 @@
 """The native vector env against N single envs (SyncVectorEnv), and Gymnasium's conventions."""
 
+import os
+import subprocess
+import sys
 import threading
 import warnings
 
@@ -263,3 +266,50 @@ def test_a_failed_autoreset_changes_no_env(env_id):
         vec.step(actions)
     for t in range(12):
         _assert_same(vec.step(actions), twin.step(actions), f"step {t} after the failed step")
+
+
+_TWO_THREADS = """
+import sys, threading
+import gymnasium as gym, numba, numpy as np
+import macpherson_gym
+N, STEPS = {n}, {steps}
+
+def make():
+    vec = gym.make_vec("macpherson_gym/QuarterCar-v0", num_envs=N, duration_s=0.2,
+                       road={{"type": "Bump"}})  # cheap roads: the time goes to the kernel
+    assert vec.unwrapped._parallel
+    return vec
+
+def run(vec, seed, out, barrier=None):
+    if barrier is not None:
+        barrier.wait()
+    rows = [vec.reset(seed=seed)[0].tobytes()]
+    for t in range(STEPS):
+        obs, rewards, term, trunc, _ = vec.step(np.full((N, 1), np.sin(0.3 * t + seed)))
+        rows.append(b"".join(x.tobytes() for x in (obs, rewards, term, trunc)))
+    out[seed] = rows
+
+threaded, alone = {{}}, {{}}
+envs, barrier = [make(), make()], threading.Barrier(2)
+threads = [threading.Thread(target=run, args=(vec, seed, threaded, barrier))
+           for seed, vec in enumerate(envs)]
+for thread in threads:
+    thread.start()
+for thread in threads:
+    thread.join()
+for seed in range(2):
+    run(make(), seed, alone)
+assert sorted(threaded) == [0, 1] and threaded == alone, "threaded runs differ"
+print(numba.threading_layer())
+"""
+
+
+def test_two_vector_envs_stepped_from_two_threads_equal_single_threaded_runs():
+    """Numba's workqueue layer (the default from PARALLEL_MIN_ENVS envs) aborts the process on
+    concurrent parallel launches: run two threads in a subprocess, so an abort fails the test."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+    code = _TWO_THREADS.format(n=PARALLEL_MIN_ENVS, steps=100)  # aborted 10 runs in 10 before
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            env=env, timeout=600)  # fmt: skip
+    assert result.returncode == 0, (result.returncode, result.stderr[-3000:])
+    assert result.stdout.split()[-1] == "workqueue"  # the layer that is not thread-safe

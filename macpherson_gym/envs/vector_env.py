@@ -30,6 +30,9 @@ two Python threads launch parallel work at once, so every parallel kernel call o
 env holds one process-wide lock: vector envs may be stepped from several threads (their kernel
 calls take turns; each uses all of numba's threads anyway), with the same numbers.
 
+Copies: ``copy.deepcopy`` and ``pickle`` give an independent vector env that continues exactly as
+the original would (the threads that draw episodes are not copied; the copy starts its own).
+
 Options: those of the single env (same names and validation), plus ``road_dtype``:
 ``"float64"`` (default) stores the realised roads exactly; ``"float32"`` halves their memory
 (``n_steps * 2 * substeps + 1`` points per env and array: 128 KB per env in float64 at the
@@ -284,6 +287,12 @@ class SuspensionVectorEnv(VectorEnv):
                 self._batch.run(True)
         else:
             self._batch.run(False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # copy.deepcopy and pickle: threads are not copied (the copy starts its own if needed)
+        state = self.__dict__.copy()
+        state["_pool"] = None
+        return state
 
     def close_extras(self, **kwargs: Any) -> None:
         """Stop the threads that draw episodes."""

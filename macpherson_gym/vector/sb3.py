@@ -9,6 +9,7 @@ restricted to the ended envs on the steps where some end. Seeding follows ``Dumm
 (``seed(s)`` then ``reset()`` seeds env ``i`` with ``s + i``), so its rollouts equal those of a
 ``DummyVecEnv`` over single envs (the tests check it). ``infos`` hold only those two keys (the
 physical ones cost a dict per env per step; use the Gymnasium vector env to get them).
+``copy.deepcopy`` and ``pickle`` of the adapter give a copy that continues identically.
 
 Needs the ``train`` extra (SB3, torch); import it explicitly, the library never imports it::
 

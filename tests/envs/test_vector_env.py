@@ -1,6 +1,8 @@
 """The native vector env against N single envs (SyncVectorEnv), and Gymnasium's conventions."""
 
+import copy
 import os
+import pickle
 import subprocess
 import sys
 import threading
@@ -313,3 +315,24 @@ def test_two_vector_envs_stepped_from_two_threads_equal_single_threaded_runs():
                             env=env, timeout=600)  # fmt: skip
     assert result.returncode == 0, (result.returncode, result.stderr[-3000:])
     assert result.stdout.split()[-1] == "workqueue"  # the layer that is not thread-safe
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_copies_of_the_vector_env_continue_identically(env_id, parallel):
+    """deepcopy and pickle of a running vector env whose episode-drawing threads have started
+    (N >= THREADED_STARTS_MIN): both copies continue as the original does, bit for bit."""
+    n = THREADED_STARTS_MIN + 2
+    vec = gym.make_vec(env_id, num_envs=n, duration_s=0.1, road=ISO8608("B"), parallel=parallel)
+    vec.reset(seed=4)
+    rng = np.random.default_rng(8)
+    for _ in range(13):  # past the first autoreset of all N envs (on threads) and a bit
+        vec.step(rng.uniform(-1, 1, size=(n, 1)))
+    assert vec.unwrapped._pool is not None
+    copies = [copy.deepcopy(vec), pickle.loads(pickle.dumps(vec))]
+    for t in range(25):  # across two more autoresets
+        actions = rng.uniform(-1, 1, size=(n, 1))
+        want = vec.step(actions)
+        for k, twin in enumerate(copies):
+            _assert_same(twin.step(actions), want, f"copy {k} step {t}")
+    vec.close()
+    _assert_same(copies[0].step(actions), copies[1].step(actions), "copies after close")

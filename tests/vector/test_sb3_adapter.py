@@ -1,5 +1,8 @@
 """The SB3 adapter: DummyVecEnv's semantics bit for bit, SB3's VecEnv checks, PPO trains on it."""
 
+import copy
+import pickle
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -14,6 +17,7 @@ from stable_baselines3.common.vec_env import (  # noqa: E402
     VecNormalize,
 )
 
+from macpherson_gym.envs.vector_env import THREADED_STARTS_MIN  # noqa: E402
 from macpherson_gym.vector.sb3 import SB3VecEnv, make_vec_env  # noqa: E402
 
 KWARGS = {"duration_s": 0.15}  # short episodes: same-step resets every 15 steps
@@ -76,3 +80,32 @@ def test_ppo_trains_a_few_hundred_steps(env_id):
     assert model.num_timesteps >= 512 and len(model.ep_info_buffer) > 0
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (4, 1)
+
+
+def test_copies_continue_identically(env_id):
+    """deepcopy and pickle of a running adapter whose vector env's threads have started
+    (N >= THREADED_STARTS_MIN): both copies continue as the original does, bit for bit."""
+    n = THREADED_STARTS_MIN + 2
+    venv = make_vec_env(env_id, n, **KWARGS)
+    venv.seed(3)
+    venv.reset()
+    rng = np.random.default_rng(4)
+    for _ in range(17):  # past the first same-step reset of all N envs (on threads)
+        venv.step(rng.uniform(-1, 1, size=(n, 1)).astype(np.float32))
+    assert venv.venv._pool is not None
+    copies = [copy.deepcopy(venv), pickle.loads(pickle.dumps(venv))]
+    for t in range(35):  # across two more resets
+        actions = rng.uniform(-1, 1, size=(n, 1)).astype(np.float32)
+        obs, rewards, dones, infos = venv.step(actions)
+        for k, twin in enumerate(copies):
+            obs_c, rewards_c, dones_c, infos_c = twin.step(actions)
+            assert obs_c.tobytes() == obs.tobytes() and rewards_c.tobytes() == rewards.tobytes()
+            assert dones_c.tobytes() == dones.tobytes(), (k, t)
+            assert [sorted(i) for i in infos_c] == [sorted(i) for i in infos], (k, t)
+            for info, info_c in zip(infos, infos_c, strict=True):
+                assert info["TimeLimit.truncated"] == info_c["TimeLimit.truncated"]
+                if "terminal_observation" in info:
+                    assert (
+                        info["terminal_observation"].tobytes()
+                        == info_c["terminal_observation"].tobytes()
+                    )

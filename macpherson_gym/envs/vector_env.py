@@ -83,12 +83,13 @@ __all__ = ["SuspensionVectorEnv", "McPhersonVectorEnv", "QuarterCarVectorEnv"]
 
 PARALLEL_MIN_ENVS = 256  # from this batch size the kernel runs on all threads by default
 THREADED_STARTS_MIN = 16  # episode starts at once from which they run on threads
+_NUMBA_CONFIG: Any = numba.config  # its settings are attributes set at import: no type knows them
 
 
 class SuspensionVectorEnv(VectorEnv):
     """N envs of one configuration in one batch (see the module docstring)."""
 
-    metadata: ClassVar[dict[str, Any]] = {
+    metadata: dict[str, Any] = {
         "render_modes": [],
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
@@ -121,15 +122,25 @@ class SuspensionVectorEnv(VectorEnv):
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
         self._pool: ThreadPoolExecutor | None = None
-        self._pool_size = numba.config.NUMBA_NUM_THREADS
+        self._pool_size = int(_NUMBA_CONFIG.NUMBA_NUM_THREADS)
         self._info_keys = self.env._info_keys
         self._info_columns = info_indices(self._info_keys)
 
     # ------------------------------------------------------------------ randomness
-    @property
-    def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]
+    # per env, where VectorEnv has one generator (as SyncVectorEnv's get_attr("np_random") gives)
+    @property  # type: ignore[override]
+    def np_random(self) -> tuple[np.random.Generator, ...]:
         """The envs' generators (created with random seeds where none was set)."""
         return tuple(self._generator(i) for i in range(self.num_envs))
+
+    @np_random.setter  # type: ignore[override]
+    def np_random(self, value: Iterable[np.random.Generator]) -> None:
+        generators = list(value)
+        if len(generators) != self.num_envs or not all(
+            isinstance(g, np.random.Generator) for g in generators
+        ):
+            raise ValueError(f"np_random must be a sequence of {self.num_envs} numpy Generators")
+        self._generators = list(generators)
 
     def _generator(self, i: int) -> np.random.Generator:
         rng = self._generators[i]
@@ -327,8 +338,8 @@ class SuspensionVectorEnv(VectorEnv):
 
 def _prefer_sleeping_threads() -> None:
     """Select numba's ``workqueue`` threading layer unless the user chose one (module docs)."""
-    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
-        numba.config.THREADING_LAYER = "workqueue"
+    if "NUMBA_THREADING_LAYER" not in os.environ and _NUMBA_CONFIG.THREADING_LAYER == "default":
+        _NUMBA_CONFIG.THREADING_LAYER = "workqueue"
 
 
 #: Held around every parallel kernel call of every vector env: numba's ``workqueue`` layer aborts

@@ -19,11 +19,11 @@ Needs the ``train`` extra (SB3, torch); import it explicitly, the library never 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from ..envs.vector_env import SuspensionVectorEnv
 
@@ -58,7 +58,7 @@ class SB3VecEnv(VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
 
-    def step_wait(self):
+    def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, terminated, truncated = self.venv.step_arrays(self._actions)
         dones = terminated | truncated
         infos: list[dict[str, Any]] = [
@@ -103,4 +103,4 @@ def make_vec_env(env_id: str, n_envs: int, **env_kwargs: Any) -> SB3VecEnv:
     venv = gym.make_vec(
         env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs
     )
-    return SB3VecEnv(venv.unwrapped)
+    return SB3VecEnv(cast(SuspensionVectorEnv, venv.unwrapped))  # SB3VecEnv checks the type

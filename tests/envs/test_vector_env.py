@@ -173,6 +173,8 @@ def test_bad_input_raises(env_id):
         vec.step(np.zeros((3, 1)))
     with pytest.raises(ValueError, match="roadd"):
         vec.reset(options={"roadd": None})
+    with pytest.raises(ValueError, match="np_random"):
+        vec.unwrapped.np_random = [np.random.default_rng(0)]  # one generator per env
     with pytest.raises(ValueError, match="envs"):
         vec.unwrapped.start_envs([1, 1])
 

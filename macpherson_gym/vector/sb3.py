@@ -23,7 +23,18 @@ from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import (
+        VecEnv,
+        VecEnvIndices,
+        VecEnvStepReturn,
+    )
+except ImportError as exc:  # SB3 is not a dependency of the library
+    raise ImportError(
+        "macpherson_gym.vector.sb3 needs Stable-Baselines3: pip install 'macpherson-gym[train]' "
+        "(or pip install stable-baselines3)"
+    ) from exc
 
 from ..envs.vector_env import SuspensionVectorEnv
 

@@ -43,7 +43,14 @@ class LinearModel:
 
     Discrete (zero-order hold of ``u`` and ``w`` over ``dt``): ``x[k+1] = ad x[k] + bd u[k] +
     ed w[k]`` over ``discrete_state_names``, which always end with the actuator force and then
-    the delay buffer (oldest first), as the observation does.
+    the delay buffer (oldest first), as the observation does. With ``w[k]`` the step's mean road
+    velocity, ``(z_r(t[k+1]) - z_r(t[k])) / dt``, this is the simulated step exactly (to RK4's
+    error, ~1e-8 of the state's scale on the quarter car at fine substeps) when the road height
+    is linear in time over each step (any slope per step; with tyre damping the rate the
+    simulator reads at a kink is the next segment's). On a road whose velocity varies within a
+    step it is not: the error is ``int_0^dt e^(a (dt - s)) e (w(s) - w[k]) ds``, bounded per
+    state by ``max_s |w(s) - w[k]| int_0^dt |e^(a s) e| ds`` (on ISO 8608 class C at 20 m/s with
+    the 50 Hz band, ~0.008 m/s RMS and 0.02 m/s at most in wheel velocity).
 
     ``outputs[name] = (c, d_u, d_w)`` gives a physical output after a step, ``c x[k+1] +
     d_u u[k] + d_w w``, on the discrete state (the force after a step is a discrete state even

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from macpherson_gym.roads import Profile
+from macpherson_gym.roads import ISO8608, Profile
 from tests.conftest import make
 
 # constant slope: ZOH of the road velocity is exact; small, so the McPherson linkage stays linear
@@ -74,3 +74,78 @@ def test_continuous_model_is_stable_and_matches_discrete(env_id):
     lm = make(env_id).unwrapped.linear_model()
     assert np.all(np.linalg.eigvals(lm.a).real < 0)
     np.testing.assert_allclose(lm.ad, expm(lm.a * lm.dt), atol=1e-12)
+
+
+def _road_height(env, k):
+    return env.unwrapped._batch.road_z[0, k * env.unwrapped.integrator.points_per_step]
+
+
+@pytest.mark.parametrize("actuator", ACTUATORS, ids=["lag", "ideal", "delay"])
+def test_discrete_model_is_exact_on_a_road_linear_within_each_step(actuator):
+    """A different slope every step (kinks at the step boundaries): ZOH of the road velocity,
+    ``w[k] = (z_r(t[k+1]) - z_r(t[k])) / dt``, is exact, so the prediction holds to RK4's error.
+
+    The quarter car (no tyre damping: the road acts through its height, continuous at a kink).
+    With tyre damping (McPherson) RK4's last stage of a step reads the road *rate* at the kink,
+    which a profile gives from the next segment: an error ~ ``ct dw h / 6`` per kink (measured
+    1e-4 of scale on this road), so McPherson is checked on the ramp only.
+    """
+    env_id = "macpherson_gym/QuarterCar-v0"
+    speed, dt, n = 10.0, 0.01, 60
+    rng = np.random.default_rng(2)
+    slopes = rng.uniform(-0.002, 0.002, n + 5)  # [m/s]
+    x_road = speed * dt * np.arange(n + 6)
+    road = Profile(x_road, np.concatenate([[0.0], np.cumsum(slopes * dt)]))
+    env = make(env_id, road=road, speed=speed, actuator=actuator, substeps=40)
+    env.reset(seed=0)
+    lm = env.unwrapped.linear_model()
+    x = _discrete_state(env)
+    n_q = env.unwrapped.model.VERTICAL_SHIFT.size
+    scale = np.concatenate(
+        [np.full(n_q, 1e-3), np.full(n_q, 1e-2), [10.0], np.full(x.size - 2 * n_q - 1, 1e-3)]
+    )
+    for k in range(n):
+        u = rng.uniform(-0.0005, 0.0005)
+        env.step(np.array([u]))
+        w = (_road_height(env, k + 1) - _road_height(env, k)) / dt
+        assert w == pytest.approx(slopes[k], rel=1e-9)  # the road really changes slope each step
+        x_pred = lm.ad @ x + lm.bd[:, 0] * u + lm.ed[:, 0] * w
+        x = _discrete_state(env)
+        np.testing.assert_allclose(x / scale, x_pred / scale, rtol=0, atol=1e-8)
+
+
+def test_one_step_error_on_an_iso_road_is_bounded_by_the_road_velocity_variation():
+    """On an ISO road the velocity varies within a step, and ZOH is not exact. With ``w̄`` the
+    step's mean road velocity the error is ``int_0^dt g(dt - s) (w(s) - w̄) ds``, ``g(s) = e^{As} e``
+    the response to a road-velocity impulse, so ``|err_i| <= max_s |w(s) - w̄| int_0^dt |g_i|``."""
+    from scipy.linalg import expm
+
+    env = make(
+        "macpherson_gym/QuarterCar-v0", road=ISO8608("C"), speed=20.0, substeps=40
+    )  # the default band: 50 Hz, the control rate's Nyquist frequency
+    env.reset(seed=3)
+    core = env.unwrapped
+    lm, pps, dt = core.linear_model(), core.integrator.points_per_step, core.integrator.dt
+    s = np.linspace(0.0, dt, 401)
+    g = np.array([expm(lm.a * si) @ lm.e[:, 0] for si in s])  # (401, 5), smooth over one step
+    g_l1 = np.trapezoid(np.abs(g), s, axis=0)
+    scale = np.array([1e-3, 1e-3, 1e-2, 1e-2, 10.0])
+    rng = np.random.default_rng(4)
+    x = _discrete_state(env)
+    errors = []
+    for k in range(200):
+        u = rng.uniform(-0.0005, 0.0005)  # as above: RK4's error on the force stays < 1e-8
+        env.step(np.array([u]))
+        zd = core._batch.road_zd[0, k * pps : (k + 1) * pps + 1]  # the rates RK4 reads
+        w_mean = (_road_height(env, k + 1) - _road_height(env, k)) / dt
+        x_pred = lm.ad @ x + lm.bd[:, 0] * u + lm.ed[:, 0] * w_mean
+        x = _discrete_state(env)
+        err = np.abs(x - x_pred)
+        # the bound, plus the model's accuracy on a piecewise-linear road (RK4) and 1e-3 for
+        # the sampled maximum (81 samples a step: (2 pi 50 Hz dt / 80)^2 / 8 < 2e-4)
+        bound = (1.0 + 1e-3) * np.max(np.abs(zd - w_mean)) * g_l1 + 1e-8 * scale
+        assert np.all(err <= bound), (k, err, bound)
+        errors.append(err)
+    errors = np.array(errors)
+    # and the error is real: far above the 1e-8 of a piecewise-linear road (wheel velocity ~1e-2)
+    assert np.sqrt(np.mean(errors[:, 3] ** 2)) > 1e3 * 1e-8 * scale[3]

@@ -1,10 +1,14 @@
 """Shared fixtures."""
 
+import pathlib
+
 import gymnasium as gym
 import pytest
 
 import macpherson_gym  # noqa: F401  (registers the envs)
 
+#: the repository root (agents/, benchmarks/ and tests/ live there, uninstalled)
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 ENV_IDS = ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0"]
 
 

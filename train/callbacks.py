@@ -7,27 +7,42 @@ Files of a run folder written here (``eval/`` and ``checkpoints/``):
 - ``eval/best_model.zip`` and ``eval/best_vecnormalize.pkl``: the best evaluated policy.
 - ``checkpoints/rl_model_<n>_steps.zip`` (+ ``rl_model_vecnormalize_<n>_steps.pkl`` and, for
   off-policy algorithms, the newest ``rl_model_replay_buffer_<n>_steps.pkl`` only).
+
+Beside every VecNormalize ``.pkl`` (which only ``--resume`` unpickles) the same statistics are
+written as plain arrays, ``.npz`` of the same name (:func:`save_vecnormalize`), for
+:mod:`train.export`.
 """
 
 from __future__ import annotations
 
 import pathlib
 import re
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecEnv
 
+from train.runs import RunError, load_evaluations, save_normalization
+
 __all__ = [
     "FixedEpisodesEval",
     "SaveVecNormalize",
+    "save_vecnormalize",
     "ResumableCheckpoint",
-    "latest_checkpoint",
+    "checkpoints",
     "companions",
 ]
 
 CHECKPOINT = re.compile(r"rl_model_(\d+)_steps\.zip$")
+
+
+def save_vecnormalize(vec_normalize: Any, path: pathlib.Path) -> None:
+    """Save VecNormalize to ``path`` (a pickle, for resuming) and its observation statistics
+    beside it as plain arrays (``path`` with suffix ``.npz``, for export)."""
+    vec_normalize.save(str(path))
+    save_normalization(vec_normalize, path.with_suffix(".npz"))
 
 
 class SaveVecNormalize(BaseCallback):
@@ -40,7 +55,7 @@ class SaveVecNormalize(BaseCallback):
     def _on_step(self) -> bool:
         vec_normalize = self.model.get_vec_normalize_env()
         if vec_normalize is not None:
-            vec_normalize.save(str(self.path))
+            save_vecnormalize(vec_normalize, self.path)
         return True
 
 
@@ -50,11 +65,18 @@ class FixedEpisodesEval(EvalCallback):
     The evaluation env must come from :func:`train.envs.make_eval_env` (its seeds are rewound
     before each evaluation). It evaluates whenever the timestep count reaches a multiple of
     ``eval_freq`` (all envs together; 0: never), so resumed runs and runs of other seeds are
-    evaluated at the same timesteps.
+    evaluated at the same timesteps. A session that starts at ``start`` timesteps keeps the
+    log's evaluations up to ``start`` (those of an interrupted attempt after its last
+    checkpoint are dropped; with none left, the best model of that attempt too).
     """
 
     def __init__(
-        self, eval_env: VecEnv, log_dir: pathlib.Path, eval_freq: int, n_eval_episodes: int
+        self,
+        eval_env: VecEnv,
+        log_dir: pathlib.Path,
+        eval_freq: int,
+        n_eval_episodes: int,
+        start: int = 0,
     ) -> None:
         super().__init__(
             eval_env,
@@ -68,13 +90,22 @@ class FixedEpisodesEval(EvalCallback):
         )
         self.every, self.next_eval = int(eval_freq), 0
         log = log_dir / "evaluations.npz"
-        if log.is_file():  # a resumed run: keep the earlier evaluations and the best so far
-            with np.load(log) as f:
-                self.evaluations_timesteps = [int(t) for t in f["timesteps"]]
-                self.evaluations_results = [list(r) for r in f["results"]]
-                self.evaluations_length = [list(n) for n in f["ep_lengths"]]
-            if self.evaluations_results:
-                self.best_mean_reward = float(np.max(np.mean(self.evaluations_results, axis=1)))
+        if not log.is_file():
+            return
+        steps, results, lengths = load_evaluations(log)
+        keep = steps <= start
+        self.evaluations_timesteps = [int(t) for t in steps[keep]]
+        self.evaluations_results = [list(r) for r in results[keep]]
+        self.evaluations_length = [list(n) for n in lengths[keep]]
+        if self.evaluations_results:  # a resumed run: the earlier evaluations and the best
+            self.best_mean_reward = float(np.max(np.mean(self.evaluations_results, axis=1)))
+            if not keep.all():
+                np.savez(log, timesteps=steps[keep], results=results[keep],
+                         ep_lengths=lengths[keep])  # fmt: skip
+        else:  # a start from scratch: nothing of an earlier attempt is kept
+            for name in ("evaluations.npz", "best_model.zip", "best_vecnormalize.pkl",
+                         "best_vecnormalize.npz"):  # fmt: skip
+                (log_dir / name).unlink(missing_ok=True)
 
     def _init_callback(self) -> None:
         super()._init_callback()
@@ -108,6 +139,10 @@ class ResumableCheckpoint(CheckpointCallback):
     def _on_step(self) -> bool:
         result = super()._on_step()
         if self.n_calls % self.save_freq == 0:
+            vec_normalize = self.model.get_vec_normalize_env()
+            if vec_normalize is not None:  # the parent saved its pickle
+                path = self._checkpoint_path("vecnormalize_", extension="npz")
+                save_normalization(vec_normalize, pathlib.Path(path))
             self.prune()
         return result
 
@@ -119,7 +154,9 @@ class ResumableCheckpoint(CheckpointCallback):
             self.model.save_replay_buffer(self._checkpoint_path("replay_buffer_", extension="pkl"))
         vec_normalize = self.model.get_vec_normalize_env()
         if vec_normalize is not None:
-            vec_normalize.save(self._checkpoint_path("vecnormalize_", extension="pkl"))
+            save_vecnormalize(
+                vec_normalize, pathlib.Path(self._checkpoint_path("vecnormalize_", extension="pkl"))
+            )
         self.prune()
 
     def prune(self) -> None:
@@ -130,20 +167,28 @@ class ResumableCheckpoint(CheckpointCallback):
 
 
 def read_evaluations(log: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
-    """Timesteps ``(n,)`` and cost ``(n,)`` (mean ``-reward`` per step) of ``evaluations.npz``."""
-    with np.load(log) as f:
-        cost = -np.mean(f["results"] / np.maximum(f["ep_lengths"], 1), axis=1)
-        return np.asarray(f["timesteps"], float), cost
+    """Timesteps ``(n,)`` and cost ``(n,)`` (mean ``-reward`` per step) of ``evaluations.npz``.
+
+    Raises
+    ------
+    train.runs.RunError
+        If the log is unreadable or has no evaluation.
+    """
+    steps, results, lengths = load_evaluations(log)
+    if len(steps) == 0:
+        raise RunError(f"{log} holds no evaluation")
+    cost = -np.mean(results / np.maximum(lengths, 1), axis=1)
+    return steps.astype(float), cost
 
 
 def _steps(path: pathlib.Path) -> int:
     return int(re.findall(r"_(\d+)_steps", path.name)[-1])
 
 
-def latest_checkpoint(save_dir: pathlib.Path) -> pathlib.Path | None:
-    """The checkpoint with the most timesteps in ``save_dir``, or None."""
+def checkpoints(save_dir: pathlib.Path) -> list[pathlib.Path]:
+    """The checkpoints ``rl_model_<n>_steps.zip`` in ``save_dir``, newest (most timesteps) first."""
     found = [p for p in save_dir.glob("rl_model_*_steps.zip") if CHECKPOINT.search(p.name)]
-    return max(found, key=_steps) if found else None
+    return sorted(found, key=_steps, reverse=True)
 
 
 def companions(model: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path | None]:

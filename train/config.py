@@ -130,10 +130,20 @@ def _value(node: ast.AST) -> Any:
 
 
 def load_hyperparams(algo: str, env_id: str, path: str | pathlib.Path | None = None) -> dict:
-    """The raw YAML entry of ``env_id`` in ``path`` (default ``train/hyperparams/<algo>.yml``)."""
+    """The raw YAML entry of ``env_id`` in ``path`` (default ``train/hyperparams/<algo>.yml``).
+
+    Raises
+    ------
+    ValueError
+        If the file is not plain YAML data (a safe load: e.g. ``!!python/object`` tags are
+        refused) or has no entry for ``env_id``.
+    """
     path = pathlib.Path(path) if path is not None else HYPERPARAMS_DIR / f"{algo}.yml"
     with open(path) as f:
-        table = yaml.safe_load(f)
+        try:
+            table = yaml.safe_load(f)
+        except yaml.YAMLError as exc:
+            raise ValueError(f"{path} is not plain YAML data: {exc}") from exc
     if not isinstance(table, dict) or env_id not in table:
         known = sorted(table) if isinstance(table, dict) else []
         raise ValueError(f"{path}: no hyperparameters for {env_id!r} (it has {known})")
@@ -194,6 +204,8 @@ def resolve(algo_class: type, raw: dict[str, Any]) -> Hyperparams:
         string field that is not a safe expression.
     """
     raw = copy.deepcopy(raw)
+    if "n_timesteps" not in raw:
+        raise ValueError("hyperparameters need n_timesteps (the training budget)")
     bad = sorted(set(raw) & set(UNSUPPORTED))
     if bad:
         raise ValueError(

@@ -6,7 +6,9 @@ folder's evaluation log (``eval/evaluations.npz``: the fixed evaluation episodes
 and draws the cost (mean ``-reward`` per step over the episodes) against timesteps for PPO and
 SAC: the mean over seeds and its min-max spread. Passive and LQR (and preview LQR with
 ``preview``) are evaluated with :func:`agents.make` on the same episodes. Writes ``curves.png``
-and ``curves.md`` (the table of final costs) to ``--out``.
+and ``curves.md`` (the table of final costs) to ``--out``. Run folders are read as data
+(:mod:`train.runs`: ``config.yml`` and ``eval/evaluations.npz`` only); an error is one
+``error:`` line.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 
 from train.callbacks import read_evaluations
 from train.envs import baseline_levels, measure_wrappers, run_wrappers
-from train.export import read_run
+from train.runs import fail, read_run
 
 __all__ = ["Curve", "collect", "draw", "table", "main"]
 
@@ -47,14 +49,14 @@ class Curve:
         self.timesteps, self.cost = read_evaluations(run_dir / "eval" / "evaluations.npz")
 
     @property
-    def group(self) -> tuple[str, str]:
+    def group(self) -> tuple[str, str, str]:
         """Runs drawn together: same env id, env options and episode/cost wrappers (the measure)."""
         return self.env_id, json.dumps(self.env_kwargs, sort_keys=True), self.wrapper
 
 
-def collect(run_dirs: list[pathlib.Path]) -> dict[tuple[str, str], list[Curve]]:
+def collect(run_dirs: list[pathlib.Path]) -> dict[tuple[str, str, str], list[Curve]]:
     """Runs with at least one evaluation, grouped by :attr:`Curve.group`."""
-    groups: dict[tuple[str, str], list[Curve]] = defaultdict(list)
+    groups: dict[tuple[str, str, str], list[Curve]] = defaultdict(list)
     for run_dir in run_dirs:
         if (run_dir / "eval" / "evaluations.npz").is_file():
             curve = Curve(run_dir)
@@ -150,16 +152,20 @@ def table(groups: dict, group_levels: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> str:
+    """Entry point of ``python -m train.curves``; returns the table's text."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dirs", nargs="*", type=pathlib.Path, help="run folders (default: all)")
     parser.add_argument("--runs", type=pathlib.Path, default=pathlib.Path("runs"))
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results/training"))
     args = parser.parse_args(argv)
     run_dirs = args.run_dirs or sorted(p.parent for p in args.runs.glob("*/config.yml"))
-    groups = collect(run_dirs)
-    if not groups:
-        raise SystemExit(f"no run with evaluations in {args.run_dirs or args.runs}")
-    group_levels = {key: levels(curves) for key, curves in groups.items()}
+    try:
+        groups = collect(run_dirs)
+        if not groups:
+            raise ValueError(f"no run with evaluations in {args.run_dirs or args.runs}")
+        group_levels = {key: levels(curves) for key, curves in groups.items()}
+    except (OSError, ValueError) as exc:
+        fail(exc)
     draw(groups, group_levels, args.out / "curves.png")
     text = (
         "Cost = mean -reward per step on the fixed evaluation episodes of train.envs; with "

@@ -32,6 +32,7 @@ __all__ = [
     "EpisodeSeeds",
     "eval_seeds",
     "train_seed",
+    "make_env",
     "make_train_env",
     "make_eval_env",
     "normalize",
@@ -82,10 +83,14 @@ class EpisodeSeeds(gym.Wrapper):
         return self.env.reset(seed=seed, options=options)
 
 
-def _make(
+def make_env(
     env_id: str, env_kwargs: dict[str, Any], wrappers: Sequence[tuple[type, dict]] = ()
 ) -> gym.Env:
-    env = gym.make(env_id, **env_kwargs)
+    """``gym.make(env_id, **env_kwargs)`` wrapped in ``wrappers`` (in order); ``env_id`` must be
+    one of this package's (:func:`train.runs.check_env_id`: another would import its module)."""
+    from train.runs import check_env_id
+
+    env = gym.make(check_env_id(env_id), **env_kwargs)
     for cls, kwargs in wrappers:
         env = cls(env, **kwargs)
     return env
@@ -106,14 +111,18 @@ def make_train_env(
     ``wrappers`` (the YAML's ``env_wrapper``, as :class:`train.config.Hyperparams` holds it)
     wrap each env in order; the episode statistics are those of the wrapped reward.
     """
+    from train.runs import check_env_id
+
     if vec not in VEC_KINDS:
         raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
+    env_id = check_env_id(env_id)
     if vec == "native":
         if wrappers:
             raise ValueError("--vec native runs the batched env itself: no env_wrapper with it")
         venv = native_vec_env(env_id, n_envs, env_kwargs)
     else:
-        fns: list[Callable[[], gym.Env]] = [partial(_make, env_id, env_kwargs, wrappers)] * n_envs
+        make = partial(make_env, env_id, env_kwargs, wrappers)
+        fns: list[Callable[[], gym.Env]] = [make] * n_envs
         venv = SubprocVecEnv(fns) if vec == "subproc" else DummyVecEnv(fns)
     monitor_file.parent.mkdir(parents=True, exist_ok=True)
     return VecMonitor(venv, str(monitor_file))
@@ -149,7 +158,7 @@ def make_eval_env(
     requires), so that an evaluation measures what training optimises (as in rl-zoo3).
     """
     return VecMonitor(
-        DummyVecEnv([lambda: EpisodeSeeds(_make(env_id, env_kwargs, wrappers), seeds)])
+        DummyVecEnv([lambda: EpisodeSeeds(make_env(env_id, env_kwargs, wrappers), seeds)])
     )
 
 
@@ -201,7 +210,7 @@ def episode_costs(
     """
     from macpherson_gym.evaluation import rollout
 
-    env = _make(env_id, env_kwargs, measure_wrappers(wrappers))
+    env = make_env(env_id, env_kwargs, measure_wrappers(wrappers))
     agent = factory(env)
     return np.array([-np.mean(rollout(env, agent, seed=s)["reward"]) for s in seeds])
 

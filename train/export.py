@@ -5,6 +5,11 @@
 folder), after checking that it gives SB3's deterministic actions to 1e-5.
 ``python -m train.export POLICY.npz`` checks a policy file and prints what it holds.
 
+A run folder is read as data (:mod:`train.runs`): the weights from the model zip's
+``policy.pth`` (``torch.load(weights_only=True)``) into a policy built from ``config.yml``,
+the normalisation statistics from the ``.npz`` beside the VecNormalize pickle; nothing is
+unpickled, so exporting a run folder someone else made runs none of its code.
+
 - PPO (``MlpPolicy``): ``mlp_extractor.policy_net`` then ``action_net``; the deterministic action
   is the mean, clipped to the action bounds (``squash="clip"``).
 - SAC: ``actor.latent_pi`` then ``actor.mu``; ``tanh``, scaled to the bounds (``squash="tanh"``).
@@ -16,16 +21,16 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
-import pickle
 import sys
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import yaml
 
 from agents.policy import PolicyFileError, load_policy, save_policy
+from train import runs
 from train.callbacks import companions
-from train.envs import run_wrappers
+from train.envs import make_env, run_wrappers
 
 __all__ = [
     "ExportError",
@@ -33,7 +38,6 @@ __all__ = [
     "export_policy",
     "export_run",
     "action_scale_of",
-    "find_run_dir",
     "main",
 ]
 
@@ -41,19 +45,35 @@ ACTIVATION_NAMES = {"Tanh": "tanh", "ReLU": "relu"}
 TOLERANCE = 1e-5
 
 
-class ExportError(ValueError):
+class ExportError(runs.RunError):
     """A model or run folder that cannot be exported."""
 
 
+def _algo_of(model: Any) -> str:
+    """``"PPO"`` or ``"SAC"``: of an SB3 algorithm, or of its policy (ActorCritic or SAC)."""
+    from stable_baselines3.common.base_class import BaseAlgorithm
+    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.sac.policies import SACPolicy
+
+    if isinstance(model, BaseAlgorithm):
+        return type(model).__name__
+    kinds = {ActorCriticPolicy: "PPO", SACPolicy: "SAC"}
+    return next((v for k, v in kinds.items() if isinstance(model, k)), type(model).__name__)
+
+
 def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
-    """Layers, activation, squashing and action bounds of a PPO or SAC MLP policy."""
+    """Layers, activation, squashing and action bounds of a PPO or SAC MLP policy.
+
+    ``model`` is the SB3 algorithm or its policy (``model.policy``).
+    """
     import torch.nn as nn
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
-    name = type(model).__name__
+    name = _algo_of(model)
+    model_policy = getattr(model, "policy", model)
     mean_clip = None
     if name == "PPO":
-        policy = model.policy
+        policy = model_policy
         if policy.squash_output:
             raise ExportError("PPO with squash_output (gSDE) is not supported by the schema")
         extractor, hidden, head, squash = (
@@ -63,7 +83,7 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
             "clip",
         )
     elif name == "SAC":
-        actor = model.actor
+        actor = model_policy.actor
         extractor, hidden, head, squash = (
             actor.features_extractor,
             actor.latent_pi,
@@ -105,6 +125,10 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
 
 
 def _normalization_arrays(vec_normalize: Any) -> dict[str, np.ndarray]:
+    """The schema's ``obs_*`` arrays of a VecNormalize (or those arrays themselves, as
+    :func:`train.runs.read_normalization` reads them); empty without observation scaling."""
+    if isinstance(vec_normalize, Mapping):
+        return dict(vec_normalize)
     if vec_normalize is None or not vec_normalize.norm_obs:
         return {}
     rms = vec_normalize.obs_rms
@@ -131,8 +155,8 @@ def export_policy(
 
     Parameters
     ----------
-    model : PPO or SAC
-    vec_normalize : VecNormalize or None
+    model : PPO or SAC, or its policy
+    vec_normalize : VecNormalize, dict of the ``obs_*`` arrays, or None
         Its observation statistics are stored (reward scaling plays no part in acting).
     out : path
     env_id, env_kwargs, command
@@ -148,7 +172,7 @@ def export_policy(
     ExportError
         If the policy cannot be expressed in the schema, or the check fails.
     """
-    algo = type(model).__name__.lower()
+    algo = _algo_of(model).lower()
     path = save_policy(
         out,
         env_id=env_id,
@@ -181,81 +205,103 @@ def max_action_error(
     model: Any, vec_normalize: Any, path: pathlib.Path, n: int, action_scale: float = 1.0
 ) -> float:
     """Largest difference between SB3's deterministic actions (times ``action_scale``) and the
-    file's, on ``n`` samples."""
+    file's, on ``n`` samples (``model`` and ``vec_normalize`` as in :func:`export_policy`)."""
     rng = np.random.default_rng(0)
     dim = model.observation_space.shape[0]
     obs = rng.standard_normal((n, dim)) * 2.0
-    if vec_normalize is not None and vec_normalize.norm_obs:
-        obs = vec_normalize.obs_rms.mean + np.sqrt(vec_normalize.obs_rms.var) * obs
+    norm = _normalization_arrays(vec_normalize)
+    if norm:
+        obs = norm["obs_mean"] + np.sqrt(norm["obs_var"]) * obs
     obs = obs.astype(np.float32)
-    seen = vec_normalize.normalize_obs(obs) if vec_normalize is not None else obs
+    seen = obs
+    if norm:  # as VecNormalize.normalize_obs
+        scale = np.sqrt(norm["obs_var"] + norm["obs_epsilon"])
+        clip = float(norm["obs_clip"])
+        seen = np.clip((obs - norm["obs_mean"]) / scale, -clip, clip).astype(np.float32)
     expected, _ = model.predict(seen, deterministic=True)
     expected = np.asarray(expected, float) * action_scale
     actual, _ = load_policy(path).predict(obs)
     return float(np.max(np.abs(np.asarray(actual, float) - np.asarray(expected, float))))
 
 
-def find_run_dir(path: pathlib.Path) -> pathlib.Path:
-    """The run folder (holding ``config.yml``) that is ``path`` or contains it."""
-    for folder in (path, *path.parents):
-        if (folder / "config.yml").is_file():
-            return folder
-    raise ExportError(f"no run folder (with config.yml) at or above {path}")
+def load_policy_weights(
+    config: dict[str, Any], model_path: pathlib.Path, observation_space: Any, action_space: Any
+) -> Any:
+    """The SB3 policy of a run's model zip, built from ``config.yml``'s hyperparameters and
+    the zip's weights only (:func:`train.runs.read_policy_state`), in evaluation mode."""
+    from stable_baselines3 import PPO, SAC
 
+    from train.config import resolve
 
-def read_run(run_dir: pathlib.Path) -> tuple[dict[str, Any], str]:
-    """``config.yml`` and the command lines (``command.txt``) of a run folder."""
-    with open(run_dir / "config.yml") as f:
-        config = yaml.safe_load(f)
-    command_file = run_dir / "command.txt"
-    command = command_file.read_text().strip() if command_file.is_file() else ""
-    return config, command
+    state = runs.read_policy_state(model_path)
+    algo: Any = {"ppo": PPO, "sac": SAC}[config["algo"]]
+    hp = resolve(algo, config["hyperparams"])
+    if hp.policy != "MlpPolicy":
+        raise ExportError(f"only the flat MlpPolicy can be exported, not {hp.policy}")
+    kwargs = dict(hp.algo_kwargs.get("policy_kwargs") or {})
+    kwargs["use_sde"] = bool(hp.algo_kwargs.get("use_sde", False))
+    policy = algo.policy_aliases["MlpPolicy"](
+        observation_space, action_space, lambda _: 0.0, **kwargs
+    )
+    try:
+        policy.load_state_dict(state)
+    except RuntimeError as exc:  # missing, unexpected or misshapen tensors
+        raise ExportError(f"{model_path} does not fit the run's policy: {exc}") from exc
+    policy.set_training_mode(False)
+    return policy
 
 
 def export_run(
     source: str | pathlib.Path, out: str | pathlib.Path | None = None, best: bool = False
 ) -> pathlib.Path:
-    """Export a run folder's final (or ``best``) model, or a given model file of a run."""
+    """Export a run folder's final (or ``best``) model, or a given model file of a run.
+
+    Only data is read (see the module's docstring); the policy is built for the spaces of the
+    run's env (checked against ``config.yml``'s ``spaces`` where it records them).
+    """
     source = pathlib.Path(source)
     if not source.exists():
         raise FileNotFoundError(f"no run folder or model at {source}")
-    run_dir = find_run_dir(source)
-    config, command = read_run(run_dir)
+    run_dir = runs.find_run_dir(source)
+    config, command = runs.read_run(run_dir)
     if source.is_file():
         model_path = source
     else:
         model_path = run_dir / ("eval/best_model.zip" if best else "model.zip")
-    stats_path = companions(model_path)[0]
-    model = _load_model(config["algo"], model_path)
-    vec_normalize = None
-    if stats_path.is_file():
-        with open(stats_path, "rb") as f:
-            vec_normalize = pickle.load(f)
-    elif config["hyperparams"].get("normalize"):
-        raise ExportError(f"{model_path} was trained with VecNormalize but {stats_path} is missing")
+    if not model_path.is_file():
+        hint = (
+            " (the run has no evaluations: train with --eval-freq N, or export without --best)"
+            if best and not (run_dir / "eval" / "evaluations.npz").is_file()
+            else ""
+        )
+        raise FileNotFoundError(f"no model file at {model_path}{hint}")
+    wrappers = run_wrappers(config)
+    env = make_env(config["env_id"], config["env_kwargs"], wrappers)
+    spaces = runs.spaces_of(env)
+    env.close()
+    if config.get("spaces") not in (None, spaces):
+        raise ExportError(f"the env of {run_dir} no longer has the spaces its config.yml records")
+    policy = load_policy_weights(config, model_path, env.observation_space, env.action_space)
+    norm: dict[str, np.ndarray] = {}
+    stats = companions(model_path)[0].with_suffix(".npz")
+    if config["hyperparams"].get("normalize"):
+        if not stats.is_file():
+            raise ExportError(
+                f"{stats} is missing (a run trained before export read only data has just its "
+                f".pkl: `python -m train.train --resume {run_dir} --timesteps 0` writes it, "
+                "unpickling the run: only for a run you made)"
+            )
+        norm = runs.read_normalization(stats)
     out = pathlib.Path(out) if out is not None else run_dir / "policy.npz"
     return export_policy(
-        model,
-        vec_normalize,
+        policy,
+        norm,
         out,
         env_id=config["env_id"],
         env_kwargs=config["env_kwargs"],
         command=command,
-        action_scale=action_scale_of(run_wrappers(config)),
+        action_scale=action_scale_of(wrappers),
     )
-
-
-def _load_model(algo: str, path: pathlib.Path) -> Any:
-    from stable_baselines3 import PPO, SAC
-    from stable_baselines3.common.base_class import BaseAlgorithm
-
-    algos: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
-    if not path.is_file():
-        raise FileNotFoundError(f"no model file at {path}")
-    try:
-        return algos[algo].load(str(path), device="cpu")
-    except Exception as exc:  # zip, pickle or torch errors: all mean an unreadable model
-        raise ExportError(f"{path} is not a readable SB3 {algo.upper()} model: {exc}") from exc
 
 
 def describe(path: pathlib.Path) -> str:
@@ -271,6 +317,7 @@ def describe(path: pathlib.Path) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``python -m train.export``; an error is one ``error:`` line, exit 2."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("source", type=pathlib.Path, help="run folder, model .zip or policy .npz")
     parser.add_argument(
@@ -283,9 +330,8 @@ def main(argv: list[str] | None = None) -> int:
             print(describe(args.source))
         else:
             print(f"wrote {export_run(args.source, args.out, args.best)}")
-    except (FileNotFoundError, PolicyFileError, ExportError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    except (OSError, PolicyFileError, runs.RunError) as exc:
+        runs.fail(exc)
     return 0
 
 

@@ -10,9 +10,17 @@ Hyperparameters come from ``train/hyperparams/<algo>.yml`` (rl-zoo3's format, se
 on top. The run folder (default ``runs/<env>_<algo>_s<seed>/``, env options tagged before the
 seed, e.g. ``runs/mcpherson_v0_ppo_preview50_s0``) holds ``config.yml`` (the
 resolved hyperparameters and settings; a resume reads them back), ``command.txt`` (every command
-line that trained it, one per line), ``metrics.json``, ``model.zip``, ``vecnormalize.pkl``,
-``policy.npz`` (the torch-free export), ``monitor/`` (training episodes, SB3 monitor CSV),
-``eval/`` and ``checkpoints/`` (see :mod:`train.callbacks`) and ``tb/`` (TensorBoard).
+line that trained it, one per line), ``segments.json`` (the timesteps each training session
+started from), ``metrics.json``, ``model.zip``, ``vecnormalize.pkl`` (for resuming) and
+``vecnormalize.npz`` (the same statistics as plain arrays, for export), ``policy.npz`` (the
+torch-free export), ``monitor/`` (training episodes, SB3 monitor CSV), ``eval/`` and
+``checkpoints/`` (see :mod:`train.callbacks`) and ``tb/`` (TensorBoard).
+
+Everything (hyperparameters, env options, wrappers, a first reset, the model) is built once
+before the run folder is created. ``--resume`` continues from the newest intact checkpoint
+(skipping broken ones, with a message), or from the start if none was written yet; the
+session's seeds (see :mod:`train.envs`) depend only on the timesteps it starts from, not on
+failed attempts. Errors are one ``error:`` line (exit status 2).
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ import shlex
 import shutil
 import sys
 import time
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -34,14 +43,14 @@ import yaml
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 import macpherson_gym
 from agents import shipped_policy_path
 from train import callbacks as cb
 from train import config as cfg
-from train import envs
-from train.export import ExportError, action_scale_of, export_policy, find_run_dir
+from train import envs, runs
+from train.export import action_scale_of, export_policy
 
 __all__ = ["ALGOS", "ENV_IDS", "default_run_dir", "main"]
 
@@ -70,6 +79,17 @@ def default_run_dir(
     return pathlib.Path("runs") / f"{short}_{algo}{tags}_s{seed}"
 
 
+def _json_object(text: str) -> dict[str, Any]:
+    """``--env-kwargs``: a JSON object (argparse reports anything else)."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"not valid JSON ({exc})") from exc
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"must be a JSON object of env options, got {text}")
+    return value
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m train.train", description=__doc__.splitlines()[0])
     p.add_argument("--algo", choices=sorted(ALGOS))
@@ -78,7 +98,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--seed", type=int, help="run seed (default 0)")
     p.add_argument("--n-envs", type=int, help="parallel training envs (default: the YAML's)")
     p.add_argument(
-        "--env-kwargs", type=json.loads, help="env options as JSON, e.g. '{\"preview\": 50}'"
+        "--env-kwargs",
+        type=_json_object,
+        help="env options as a JSON object, e.g. '{\"preview\": 50}'; road or speed are "
+        "refused while the YAML's RoadDistribution env_wrapper sets them (it would override "
+        "them at every reset): add --params env_wrapper:None, or use another --hyperparams",
     )
     p.add_argument(
         "--params",
@@ -91,7 +115,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--hyperparams", type=pathlib.Path, help="YAML file (default train/hyperparams/ALGO.yml)"
     )
     p.add_argument("--run-dir", type=pathlib.Path)
-    p.add_argument("--resume", type=pathlib.Path, help="run folder or checkpoint .zip to continue")
+    p.add_argument(
+        "--resume",
+        type=pathlib.Path,
+        help="run folder or checkpoint .zip to continue (from the start if it has no checkpoint "
+        "yet). This unpickles the run's model, statistics and replay buffer, which can run any "
+        "code: never resume a run folder you did not make",
+    )
     p.add_argument(
         "--eval-freq", type=int, default=20_000, help="timesteps between evaluations (0: none)"
     )
@@ -100,7 +130,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--checkpoint-freq", type=int, default=100_000, help="timesteps between checkpoints"
     )
     p.add_argument(
-        "--vec", choices=envs.VEC_KINDS, default="dummy",
+        "--vec",
+        choices=envs.VEC_KINDS,
+        default="dummy",
         help="vector env of the training envs (native: the batched env, which takes no "
         "env_wrapper; add --params env_wrapper:None)",
     )
@@ -125,8 +157,56 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
+def check_setup(config: dict[str, Any], hp: cfg.Hyperparams, vec: str, *, new: bool) -> dict:
+    """Build what training builds, writing no file, and return the env's spaces
+    (:func:`train.runs.spaces_of`).
+
+    The env with its options and wrappers, and a first reset; for a ``new`` run also the
+    vector env with its normalisation and the model, and the refusal of env options that a
+    :class:`~macpherson_gym.wrappers.RoadDistribution` wrapper would override.
+
+    Raises
+    ------
+    ValueError
+        (:class:`train.runs.RunError` among them) on any invalid setting.
+    NotImplementedError
+        If ``vec`` is ``"native"`` and the library has no batched SB3 vector env.
+    """
+    from macpherson_gym.wrappers import RoadDistribution
+
+    env_id, env_kwargs = config["env_id"], config["env_kwargs"]
+    if vec == "native" and hp.env_wrappers:
+        raise ValueError("--vec native runs the batched env itself: no env_wrapper with it")
+    try:
+        if vec == "native":
+            envs.native_vec_env(env_id, 1, env_kwargs).close()
+        env = envs.make_env(env_id, env_kwargs, hp.env_wrappers)
+        env.reset(seed=envs.train_seed(config["seed"], hp.n_envs))
+        spaces = runs.spaces_of(env)
+        layer: Any = env
+        while new and isinstance(layer, gym.Wrapper):
+            clash = sorted(set(getattr(layer, "options", {})) & set(env_kwargs))
+            if isinstance(layer, RoadDistribution) and clash:
+                raise runs.RunError(
+                    f"env options {clash} would be overridden at every reset by the "
+                    "RoadDistribution env_wrapper of the hyperparameters: drop them, or add "
+                    "--params env_wrapper:None (or use another --hyperparams file)"
+                )
+            layer = layer.env
+        if new:  # the model on n_envs envs, as training builds it
+            more = [partial(envs.make_env, env_id, env_kwargs, hp.env_wrappers)] * (hp.n_envs - 1)
+            venv = envs.normalize(DummyVecEnv([lambda: env, *more]), hp.normalize, None,
+                                  training=True)  # fmt: skip
+            ALGOS[config["algo"]](hp.policy, venv, device="cpu", verbose=0, **hp.algo_kwargs)
+        env.close()
+    except (TypeError, AssertionError) as exc:  # a wrapper's or SB3's check of its arguments
+        raise runs.RunError(f"invalid settings: {exc}") from exc
+    return spaces
+
+
 def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
-    """Run folder and config of a new run (refusing to overwrite an existing one)."""
+    """Run folder and config of a new run (refusing to overwrite an existing one), written
+    only after :func:`check_setup` has built everything once."""
     seed = 0 if args.seed is None else args.seed
     envs.train_seed(seed)  # validates the seed range
     raw = cfg.load_hyperparams(args.algo, args.env, args.hyperparams)
@@ -138,11 +218,12 @@ def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
     env_kwargs = dict(raw.get("env_kwargs") or {}, **(args.env_kwargs or {}))
     if env_kwargs:
         raw["env_kwargs"] = dict(env_kwargs)
-    cfg.resolve(ALGOS[args.algo], raw)  # fail early on bad hyperparameters
-    gym.make(args.env, **env_kwargs).close()  # and on bad env options
+    hp = cfg.resolve(ALGOS[args.algo], raw)  # fail early on bad hyperparameters
     run_dir = args.run_dir or default_run_dir(args.env, args.algo, seed, args.env_kwargs)
     if (run_dir / "config.yml").exists():
-        raise SystemExit(f"{run_dir} already holds a run: --resume {run_dir}, or another --run-dir")
+        raise runs.RunError(
+            f"{run_dir} already holds a run: --resume {run_dir}, or another --run-dir"
+        )
     n_eval = 20 if args.eval_episodes is None else args.eval_episodes
     config = {
         "env_id": args.env,
@@ -160,10 +241,71 @@ def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
             "gymnasium": gym.__version__,
         },
     }
+    config["spaces"] = check_setup(config, hp, args.vec, new=True)
     text = yaml.safe_dump(config, sort_keys=False)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yml").write_text(text)
     return run_dir, config
+
+
+def checkpoint_problem(path: pathlib.Path, hp: cfg.Hyperparams, off_policy: bool) -> str | None:
+    """Why a model file cannot be resumed from (a corrupt zip, a missing companion), or None."""
+    try:
+        runs.zip_data(path)
+    except runs.RunError as exc:
+        return str(exc)
+    stats, replay = cb.companions(path)
+    if hp.normalize is not None and not stats.is_file():
+        return f"{stats.name} is missing beside it"
+    if off_policy and (replay is None or not replay.is_file()):
+        return "no replay buffer beside it (resume from a checkpoint)"
+    return None
+
+
+def resume_point(
+    resume: pathlib.Path, run_dir: pathlib.Path, hp: cfg.Hyperparams, algo: str
+) -> pathlib.Path | None:
+    """The model file to resume from: ``resume`` if it is one, else the newest intact
+    checkpoint of the run (a broken one is skipped with a message); None: none written yet."""
+    off_policy = issubclass(ALGOS[algo], OffPolicyAlgorithm)
+    if resume.is_file():
+        problem = checkpoint_problem(resume, hp, off_policy)
+        if problem is not None:
+            raise runs.RunError(f"cannot resume from {resume}: {problem}")
+        return resume
+    found = cb.checkpoints(run_dir / "checkpoints")
+    for path in found:
+        problem = checkpoint_problem(path, hp, off_policy)
+        if problem is None:
+            return path
+        print(f"skipping checkpoint {path}: {problem}", file=sys.stderr)
+    if found:
+        raise runs.RunError(f"{run_dir}: none of its {len(found)} checkpoints is intact")
+    return None
+
+
+def session_segment(run_dir: pathlib.Path, start: int) -> int:
+    """Index of a training session that starts at ``start`` timesteps, recorded in the run's
+    ``segments.json``: the number of distinct recorded starts below ``start``.
+
+    It depends only on the progress the session resumes from, so a failed attempt (which
+    started from the same checkpoint) does not shift the seeds of the next one. A run from
+    before ``segments.json`` counts one earlier session per line of ``command.txt``.
+    """
+    path = run_dir / "segments.json"
+    if path.is_file():
+        try:
+            starts = json.loads(path.read_text())
+        except json.JSONDecodeError as exc:
+            raise runs.RunError(f"{path} is not JSON: {exc}") from exc
+        if not (isinstance(starts, list) and all(isinstance(s, int) for s in starts)):
+            raise runs.RunError(f"{path} must be a list of timesteps")
+    else:
+        command_file = run_dir / "command.txt"
+        lines = command_file.read_text().splitlines() if command_file.is_file() else []
+        starts = list(range(-len(lines), 0))  # their starts were not recorded: all earlier
+    path.write_text(json.dumps(sorted({*starts, start})) + "\n")
+    return len({s for s in starts if s < start})
 
 
 def build_model(
@@ -186,33 +328,65 @@ def build_model(
             verbose=0,
             **hp.algo_kwargs,
         )
-    model = algo.load(str(checkpoint), env=venv, tensorboard_log=tb, device="cpu")
     replay = cb.companions(checkpoint)[1]
-    if isinstance(model, OffPolicyAlgorithm):
-        if replay is None or not replay.is_file():
-            raise SystemExit(f"{checkpoint}: no replay buffer beside it; resume from a checkpoint")
-        model.load_replay_buffer(str(replay))
+    try:
+        model = algo.load(str(checkpoint), env=venv, tensorboard_log=tb, device="cpu")
+        if isinstance(model, OffPolicyAlgorithm) and replay is not None:
+            model.load_replay_buffer(str(replay))
+    except Exception as exc:  # a corrupt pickle in the checkpoint or its replay buffer
+        raise runs.RunError(f"cannot load {checkpoint}: {exc!r}") from exc
     return model
+
+
+def rounding_note(model: BaseAlgorithm, start: int, total: int) -> str | None:
+    """A line saying that training to ``total`` timesteps from ``start`` stops later, at the
+    end of the rollout that reaches it (PPO: ``n_steps`` x ``n_envs``; SAC: ``train_freq``
+    steps x ``n_envs``), or None if it stops at ``total``."""
+    from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
+
+    n_envs = model.n_envs
+    freq = getattr(model, "train_freq", None)
+    if isinstance(model, PPO):
+        chunk, what = model.n_steps * n_envs, f"n_steps x n_envs = {model.n_steps} x {n_envs}"
+    elif isinstance(freq, TrainFreq) and freq.unit == TrainFrequencyUnit.STEP:
+        chunk = freq.frequency * n_envs
+        what = f"train_freq x n_envs = {freq.frequency} x {n_envs}"
+    else:
+        return None
+    end = start + -(-(total - start) // chunk) * chunk
+    if total <= start or end == total:
+        return None
+    name = type(model).__name__
+    return (
+        f"note: {name} trains in rollouts of {what} = {chunk} timesteps, so the budget of "
+        f"{total} timesteps trains to {end}"
+    )
 
 
 def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
     """Create or resume the run, train, save, export and write ``metrics.json``."""
     if args.resume is not None:
-        run_dir = find_run_dir(args.resume)
-        checkpoint = (
-            args.resume if args.resume.is_file() else cb.latest_checkpoint(run_dir / "checkpoints")
-        )
-        if checkpoint is None:
-            raise SystemExit(f"{run_dir}: no checkpoint to resume from")
-        config = yaml.safe_load((run_dir / "config.yml").read_text())
+        run_dir = runs.find_run_dir(args.resume)
+        config = runs.read_config(run_dir)
+        hp = cfg.resolve(ALGOS[config["algo"]], config["hyperparams"])
+        spaces = check_setup(config, hp, args.vec, new=False)
+        if config.get("spaces") not in (None, spaces):
+            raise runs.RunError(
+                f"the env no longer matches {run_dir / 'config.yml'}: spaces {spaces} != "
+                f"recorded {config['spaces']} (resume needs the env the run was trained on)"
+            )
+        checkpoint = resume_point(args.resume, run_dir, hp, config["algo"])
     else:
         (run_dir, config), checkpoint = new_run(args), None
+        hp = cfg.resolve(ALGOS[config["algo"]], config["hyperparams"])
+    start = runs.zip_data(checkpoint)["num_timesteps"] if checkpoint is not None else 0
+    segment = session_segment(run_dir, start)
     command_file = run_dir / "command.txt"
-    segment = len(command_file.read_text().splitlines()) if command_file.is_file() else 0
     with open(command_file, "a") as f:
         f.write(command + "\n")
+    how = f"resuming {checkpoint} ({start} timesteps)" if checkpoint else "from the start"
+    print(f"run folder: {run_dir} ({how})", flush=True)
     torch.set_num_threads(args.threads)
-    hp = cfg.resolve(ALGOS[config["algo"]], config["hyperparams"])
     env_id, env_kwargs, seeds = config["env_id"], config["env_kwargs"], config["eval_seeds"]
     stats = cb.companions(checkpoint)[0] if checkpoint is not None else None
     venv = envs.make_train_env(
@@ -223,32 +397,42 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
     eval_env = envs.normalize(
         envs.make_eval_env(env_id, env_kwargs, seeds, hp.env_wrappers), hp.normalize, None,
         training=False,
-    )
+    )  # fmt: skip
     model = build_model(config, run_dir, venv, checkpoint, hp)
     if checkpoint is not None:
         model.set_random_seed(config["seed"] + segment)
     venv.seed(envs.train_seed(config["seed"], hp.n_envs, segment))
 
-    evaluation = cb.FixedEpisodesEval(eval_env, run_dir / "eval", config["eval_freq"], len(seeds))
+    evaluation = cb.FixedEpisodesEval(
+        eval_env, run_dir / "eval", config["eval_freq"], len(seeds), start
+    )
     checkpoints = cb.ResumableCheckpoint(
         run_dir / "checkpoints", config["checkpoint_freq"], hp.n_envs
     )
     total = args.timesteps if args.timesteps is not None else hp.n_timesteps
-    start, t0 = model.num_timesteps, time.perf_counter()
+    note = rounding_note(model, start, total)
+    if note is not None:
+        print(note, flush=True)
+    t0 = time.perf_counter()
     if total > start:
-        model.learn(
-            total - start,
-            callback=[evaluation, checkpoints],
-            tb_log_name=config["algo"],
-            reset_num_timesteps=checkpoint is None,
-            progress_bar=not args.no_progress,
-        )
+        try:
+            model.learn(
+                total - start,
+                callback=[evaluation, checkpoints],
+                tb_log_name=config["algo"],
+                reset_num_timesteps=checkpoint is None,
+                progress_bar=not args.no_progress,
+            )
+        except KeyboardInterrupt:
+            print(f"interrupted: python -m train.train --resume {run_dir} continues it from "
+                  "its newest checkpoint (or from the start)", file=sys.stderr)  # fmt: skip
+            raise
     elapsed = time.perf_counter() - t0
     checkpoints.save_now()
     model.save(run_dir / "model.zip")
     vec_normalize = model.get_vec_normalize_env()
     if vec_normalize is not None:
-        vec_normalize.save(str(run_dir / "vecnormalize.pkl"))
+        cb.save_vecnormalize(vec_normalize, run_dir / "vecnormalize.pkl")
     commands = command_file.read_text().strip().replace("\n", " && ")
     policy = export_policy(
         model,
@@ -271,21 +455,27 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         "timesteps": model.num_timesteps,
         "trained_this_session": trained,
         "wall_time_s": round(elapsed, 2),
-        "steps_per_s": round(trained / elapsed, 1),
+        "steps_per_s": round(trained / elapsed, 1) if elapsed > 0 else 0.0,
     }
     metrics = envs.run_metrics(run_dir, config, session)
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    print(f"run folder: {run_dir} ({model.num_timesteps} timesteps, policy {policy})")
     return metrics
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    """Entry point of ``python -m train.train``; returns the final metrics."""
+    """Entry point of ``python -m train.train``; returns the final metrics.
+
+    An error is one ``error:`` line on stderr and exit status 2; an interrupt exits with 130.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_args(argv)
     try:
         metrics = train(args, "python -m train.train " + shlex.join(argv))
-    except (ValueError, NotImplementedError, FileNotFoundError, ExportError) as exc:
-        raise SystemExit(f"error: {exc}") from exc
+    except (OSError, ValueError, NotImplementedError) as exc:
+        runs.fail(exc)
+    except KeyboardInterrupt:
+        raise SystemExit(130) from None
     print(
         json.dumps(
             {k: metrics[k] for k in ("timesteps", "steps_per_s", "eval_cost_mean", "levels")}

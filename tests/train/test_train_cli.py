@@ -79,15 +79,17 @@ def test_train_export_resume(tmp_path, algo):
         (["--vec", "native", "--timesteps", "0", "--seed", "5000"], "seed must be in"),
     ],
 )
-def test_cli_rejects_bad_input(tmp_path, args, message):
-    with pytest.raises(SystemExit, match=message):
+def test_cli_rejects_bad_input(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit, match="2"):
         main([*QUARTER_CAR, "--run-dir", str(tmp_path), *args])
+    assert message in capsys.readouterr().err
     assert not (tmp_path / "config.yml").exists()
 
 
-def test_resume_needs_a_run(tmp_path):
-    with pytest.raises(SystemExit, match="no run folder"):
+def test_resume_needs_a_run(tmp_path, capsys):
+    with pytest.raises(SystemExit, match="2"):
         main(["--resume", str(tmp_path / "absent")])
+    assert "no run folder" in capsys.readouterr().err
     with pytest.raises(SystemExit):  # argparse: the run's config fixes the seed
         main(["--resume", str(tmp_path), "--seed", "1"])
     with pytest.raises(SystemExit):  # argparse: a new run needs --algo and --env

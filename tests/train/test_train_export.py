@@ -1,6 +1,7 @@
 """Export to the numpy schema: SB3's deterministic actions to 1e-5, and clear errors."""
 
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -95,25 +96,32 @@ def test_unsupported_policies_are_refused(tmp_path):
         export.export_policy(model, venv, tmp_path / "p.npz", env_id=ENV_ID, env_kwargs={})
 
 
+def _error_line(capsys, argv: list[str]) -> str:
+    """The one ``error:`` line of ``python -m train.export argv`` (exit status 2)."""
+    with pytest.raises(SystemExit, match="2"):
+        export.main(argv)
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("error: "), err
+    return err
+
+
 def test_cli_errors_on_missing_and_corrupt_files(tmp_path, capsys):
-    assert export.main([str(tmp_path / "absent")]) == 1
-    assert "no run folder or model" in capsys.readouterr().err
-    (tmp_path / "config.yml").write_text(
-        json.dumps({"algo": "ppo", "env_id": ENV_ID, "env_kwargs": {}, "hyperparams": {}})
-    )
+    assert "no run folder or model" in _error_line(capsys, [str(tmp_path / "absent")])
+    config = {"algo": "ppo", "env_id": ENV_ID, "env_kwargs": {}, "hyperparams": {}, "seed": 0,
+              "eval_seeds": [2_000_000]}  # fmt: skip
+    (tmp_path / "config.yml").write_text(json.dumps(config))
     (tmp_path / "model.zip").write_bytes(b"not a zip")
-    assert export.main([str(tmp_path)]) == 1
-    assert "not a readable SB3 PPO model" in capsys.readouterr().err
+    assert "not a readable SB3 model" in _error_line(capsys, [str(tmp_path)])
     bad = tmp_path / "policy.npz"
     bad.write_bytes(b"PK\x03\x04 truncated")
-    assert export.main([str(bad)]) == 1
-    assert "not a readable .npz policy file" in capsys.readouterr().err
+    assert "not a readable .npz policy file" in _error_line(capsys, [str(bad)])
     with pytest.raises(PolicyFileError):
         agents.make("ppo", gym.make(ENV_ID), path=bad)
     res = subprocess.run(
-        [sys.executable, "-m", "train.export", str(bad)], capture_output=True, text=True
-    )
-    assert res.returncode == 1 and "error:" in res.stderr and "Traceback" not in res.stderr
+        [sys.executable, "-m", "train.export", str(bad)], capture_output=True, text=True,
+        cwd=pathlib.Path(__file__).resolve().parents[2],
+    )  # fmt: skip
+    assert res.returncode == 2 and "error:" in res.stderr and "Traceback" not in res.stderr
 
 
 def test_action_scale_is_exported():

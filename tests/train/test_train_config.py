@@ -127,9 +127,10 @@ def test_schedules_and_overrides():
 def test_module_examples_run():
     import doctest
 
+    import train.runs
     import train.train
 
-    for module in (cfg, train.train):
+    for module in (cfg, train.train, train.runs):
         assert doctest.testmod(module).failed == 0, module.__name__
 
 

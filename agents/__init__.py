@@ -1,65 +1,19 @@
-"""Controllers behind one SB3-style ``predict`` interface, built for a given env by :func:`make`.
+"""The baselines of the design's top-level ``agents/`` folder, for code run from a clone.
 
-Names: ``passive``, ``skyhook``, ``groundhook``, ``hybrid``, ``lqr``, ``lqr_preview``, ``ppo``,
-``sac`` (the last two load the policies shipped in ``agents/policies/`` for the env's id).
+The code lives in :mod:`macpherson_gym.agents` (so that ``pip install macpherson-gym`` ships
+it with its policies); this folder is not installed. ``import agents`` here gives that very
+module object, and ``agents.<sub>`` its very submodules: one module under two names, never
+the same code imported twice. New code should import ``macpherson_gym.agents``.
 """
 
-from __future__ import annotations
+import importlib
+import pkgutil
+import sys
 
-import pathlib
-from typing import Any
+from macpherson_gym import agents as _agents
 
-import gymnasium as gym
-
-from .base import Agent
-from .lqr import LQRAgent
-from .passive import PassiveAgent
-from .policy import NumpyPolicy, load_policy
-from .skyhook import SkyhookAgent
-
-__all__ = ["Agent", "NAMES", "NumpyPolicy", "make", "shipped_policy_path", "optimise_passive"]
-
-NAMES = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqr_preview", "ppo", "sac")
-POLICY_DIR = pathlib.Path(__file__).resolve().parent / "policies"
-
-
-def shipped_policy_path(env_id: str, algo: str) -> pathlib.Path:
-    """Where the shipped policy of ``algo`` for ``env_id`` lives (it may not exist)."""
-    short = env_id.split("/")[-1].replace("-", "_").lower()
-    return POLICY_DIR / f"{short}_{algo}.npz"
-
-
-def make(name: str, env: gym.Env, **options: Any) -> Agent:
-    """Build the named controller for ``env``; options go to its constructor."""
-    if name == "passive":
-        return PassiveAgent(env, **options)
-    if name in ("skyhook", "groundhook", "hybrid"):
-        return SkyhookAgent(env, law=name, **options)
-    if name in ("lqr", "lqr_preview"):
-        return LQRAgent(env, preview=name == "lqr_preview", **options)
-    if name in ("ppo", "sac"):
-        env_id = env.spec.id if env.spec is not None else type(env.unwrapped).__name__
-        path = pathlib.Path(options.pop("path", shipped_policy_path(env_id, name)))
-        if options:
-            raise ValueError(f"unknown options for {name}: {sorted(options)}")
-        if not path.is_file():
-            raise FileNotFoundError(
-                f"no shipped {name} policy for {env_id} (looked for {path}); train one with "
-                f"python -m train.train --algo {name} --env {env_id}"
-            )
-        policy = load_policy(path)
-        if policy.obs_dim != env.observation_space.shape[0]:
-            raise ValueError(
-                f"{path} expects observations of size {policy.obs_dim}, the env gives "
-                f"{env.observation_space.shape[0]} (make the env with {policy.env_options})"
-            )
-        return policy
-    raise ValueError(f"unknown agent {name!r}; choose from {NAMES}")
-
-
-def optimise_passive(env_id: str, **options: Any):
-    """Spring rate and damping minimising the passive cost; see :mod:`agents.optimise`."""
-    from .optimise import optimise_passive as run
-
-    return run(env_id, **options)
-
+for _sub in pkgutil.iter_modules(_agents.__path__):
+    sys.modules[f"{__name__}.{_sub.name}"] = importlib.import_module(
+        f"{_agents.__name__}.{_sub.name}"
+    )
+sys.modules[__name__] = _agents

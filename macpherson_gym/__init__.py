@@ -33,6 +33,7 @@ for _env_id, _entry_point in _ENVS.items():
 #: (imported on first use, so that importing the package stays light)
 _SUBMODULES = (
     "actuator",
+    "agents",
     "envs",
     "evaluation",
     "metrics",

@@ -142,7 +142,7 @@ class ActionScale(gym.ActionWrapper):
     Suspension commands are small most of the time (LQR's RMS command is 2-8 % of the 3 kN
     limit), so an agent that explores a fixed fraction of its action range (SAC's entropy
     target) explores mostly forces it should never use. The env and its actuator are unchanged;
-    an exported policy stores ``scale`` (``action_scale`` in :mod:`agents.policy`).
+    an exported policy stores ``scale`` (``action_scale`` in :mod:`macpherson_gym.agents.policy`).
 
     Parameters
     ----------

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-import agents
+from macpherson_gym import agents
 from macpherson_gym.evaluation import EVAL_SEED_BASE, SUITE, evaluate, rollout
 from tests.conftest import make
 

@@ -58,7 +58,7 @@ def test_stored_reference_costs_are_recomputed_by_a_rollout(
 ):
     import gymnasium as gym
 
-    import agents
+    from macpherson_gym import agents
     from macpherson_gym.evaluation import EVAL_SEED_BASE, SUITE, episode_metrics, rollout
     from macpherson_gym.scoring import reference_costs
 

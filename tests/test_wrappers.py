@@ -6,8 +6,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import agents
 import macpherson_gym  # noqa: F401
+from macpherson_gym import agents
 from macpherson_gym.evaluation import rollout
 from macpherson_gym.wrappers import ActionScale, PassiveRelativeReward, RoadDistribution
 

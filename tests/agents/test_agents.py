@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-import agents
-from agents.h2 import expected_cost
-from agents.skyhook import _cost, tune_gain
+from macpherson_gym import agents
+from macpherson_gym.agents.h2 import expected_cost
+from macpherson_gym.agents.skyhook import _cost, tune_gain
 from tests.conftest import make
 
 BUILT = ("passive", "skyhook", "groundhook", "hybrid", "lqr")

@@ -17,8 +17,8 @@ import pytest
 from scipy import stats
 from scipy.linalg import expm, solve_discrete_lyapunov
 
-import agents
-from agents.h2 import (
+from macpherson_gym import agents
+from macpherson_gym.agents.h2 import (
     discrete_noise_covariance,
     expected_cost,
     road_velocity_psd,

@@ -4,9 +4,9 @@ import control
 import numpy as np
 import pytest
 
-import agents
-from agents.h2 import expected_cost, road_velocity_psd, step_cost_matrices
-from agents.lqr import lqr_gain
+from macpherson_gym import agents
+from macpherson_gym.agents.h2 import expected_cost, road_velocity_psd, step_cost_matrices
+from macpherson_gym.agents.lqr import lqr_gain
 from macpherson_gym.evaluation import rollout
 from macpherson_gym.roads import ISO8608
 from tests.conftest import make
@@ -56,8 +56,10 @@ def test_continuous_lqr_cross_check():
     env = make(QC, actuator={"time_constant_s": 0.0})
     lm = env.unwrapped.linear_model()
     k_c, k_d = _continuous_gain(lm), agents.make("lqr", env).k_state
-    assert expected_cost(lm, k_d, 1.0) < expected_cost(lm, k_c, 1.0) < 1.05 * expected_cost(
-        lm, k_d, 1.0
+    assert (
+        expected_cost(lm, k_d, 1.0)
+        < expected_cost(lm, k_c, 1.0)
+        < 1.05 * expected_cost(lm, k_d, 1.0)
     )
 
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm, solve_discrete_are
 
-import agents
-from agents.h2 import expected_cost
+from macpherson_gym import agents
+from macpherson_gym.agents.h2 import expected_cost
 from tests.conftest import make
 
 QC = "macpherson_gym/QuarterCar-v0"

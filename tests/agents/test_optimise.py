@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-import agents
-from agents.optimise import optimise_passive
+from macpherson_gym import agents
+from macpherson_gym.agents.optimise import optimise_passive
 from macpherson_gym.evaluation import SUITE, evaluate
 from macpherson_gym.scoring import suite_summary
 
@@ -26,8 +26,10 @@ def test_lqr_and_optimised_passive_beat_default_passive(env_id, capsys):
     suite = {r["controller"]: r["cost_ratio"] for r in rows if r["scenario"] == "suite"}
     assert suite["lqr"] < 1.0 and suite["passive_opt"] < 1.0
     with capsys.disabled():  # reported, not asserted
-        print(f"\n{env_id}: suite cost / passive: LQR {suite['lqr']:.3f}, optimised passive "
-              f"{suite['passive_opt']:.3f} (ks x{opt.ks_factor:.2f}, cs x{opt.cs_factor:.2f})")
+        print(
+            f"\n{env_id}: suite cost / passive: LQR {suite['lqr']:.3f}, optimised passive "
+            f"{suite['passive_opt']:.3f} (ks x{opt.ks_factor:.2f}, cs x{opt.cs_factor:.2f})"
+        )
 
 
 def test_optimised_params_are_the_envs_type_and_valid():

@@ -6,8 +6,8 @@ import pathlib
 import numpy as np
 import pytest
 
-import agents
-from agents.policy import FORMAT, PolicyFileError, load_policy, save_policy
+from macpherson_gym import agents
+from macpherson_gym.agents.policy import FORMAT, PolicyFileError, load_policy, save_policy
 from tests.conftest import make
 
 FIXTURE = pathlib.Path(__file__).resolve().parents[1] / "data" / "tiny_policy.npz"

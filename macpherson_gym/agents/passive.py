@@ -5,7 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from .base import Agent
+from .base import Agent, obs_size
 
 __all__ = ["PassiveAgent"]
 
@@ -16,7 +16,7 @@ class PassiveAgent(Agent):
     name = "passive"
 
     def __init__(self, env: gym.Env) -> None:
-        super().__init__(env.observation_space.shape[0])
+        super().__init__(obs_size(env))
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return np.zeros((obs.shape[0], 1))

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import control
 import gymnasium as gym
@@ -11,14 +11,17 @@ import numpy as np
 
 from macpherson_gym.rewards import make_weights
 
-from .base import Agent
+from .base import Agent, core_env, obs_size
 from .h2 import step_cost_matrices
+
+if TYPE_CHECKING:
+    from ..envs.suspension_env import SuspensionEnv
 
 __all__ = ["LQRAgent", "lqr_gain", "preview_lqr_gains"]
 
 
-def _state_env(env: gym.Env):
-    u = env.unwrapped
+def _state_env(env: gym.Env) -> SuspensionEnv:
+    u = core_env(env)
     if u.observation_mode != "state":
         raise ValueError("lqr needs observation='state' (full state); got 'sensors'")
     return u
@@ -64,12 +67,13 @@ class LQRAgent(Agent):
 
     def __init__(self, env: gym.Env, preview: bool = False, weights: Any = None) -> None:
         u = _state_env(env)
-        super().__init__(u.observation_space.shape[0])
+        super().__init__(obs_size(u))
         lm = u.linear_model()
         if weights is not None:  # design for other weights than the env's reward (frontiers)
             lm = dataclasses.replace(lm, weights=make_weights(weights, lm.weights))
         self.n_obs_state = lm.c_obs.shape[0]
         self.obs_to_state = np.linalg.pinv(lm.c_obs)
+        self.k_preview: np.ndarray | None = None
         if preview:
             if u.preview < 1:
                 raise ValueError("lqr_preview needs an env made with preview=K (K >= 1)")
@@ -77,11 +81,11 @@ class LQRAgent(Agent):
 
             self.name = "lqr_preview"
             self.k_state, self.k_preview = preview_lqr_gains(lm, u.preview)
-            self.preview_to_velocity = PREVIEW_SCALE_M / lm.dt * (
-                np.eye(u.preview) - np.eye(u.preview, k=-1)
+            self.preview_to_velocity = (
+                PREVIEW_SCALE_M / lm.dt * (np.eye(u.preview) - np.eye(u.preview, k=-1))
             )
         else:
-            self.k_state, self.k_preview = lqr_gain(lm), None
+            self.k_state = lqr_gain(lm)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         x = obs[:, : self.n_obs_state] @ self.obs_to_state.T

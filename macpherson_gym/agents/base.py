@@ -2,11 +2,28 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
+import gymnasium as gym
 import numpy as np
 
-__all__ = ["Agent"]
+if TYPE_CHECKING:
+    from ..envs.suspension_env import SuspensionEnv
+
+__all__ = ["Agent", "core_env", "obs_size"]
+
+
+def core_env(env: gym.Env) -> SuspensionEnv:
+    """The suspension env under ``env``'s wrappers."""
+    return cast("SuspensionEnv", env.unwrapped)
+
+
+def obs_size(env: gym.Env) -> int:
+    """Length of ``env``'s flat observation vector."""
+    shape = env.observation_space.shape
+    if shape is None or len(shape) != 1:
+        raise ValueError(f"the observation space must be a flat Box, got {env.observation_space}")
+    return int(shape[0])
 
 
 class Agent:

@@ -19,6 +19,8 @@ from scipy.optimize import minimize
 
 from macpherson_gym.evaluation import rollout
 
+from .base import core_env
+
 __all__ = ["PassiveOptimum", "passive_cost", "optimise_passive"]
 
 FACTOR_BOUNDS = (0.25, 4.0)  # [-] allowed scale of ks and cs
@@ -52,7 +54,7 @@ def optimise_passive(
     env_kwargs: dict | None = None,
 ) -> PassiveOptimum:
     """Optimise ``ks`` and ``cs`` of the env's default preset for the passive cost."""
-    nominal = gym.make(env_id, **(env_kwargs or {})).unwrapped.nominal_params
+    nominal = core_env(gym.make(env_id, **(env_kwargs or {}))).nominal_params
     lo, hi = np.log(FACTOR_BOUNDS)
     cache: dict[tuple[float, float], float] = {}
 

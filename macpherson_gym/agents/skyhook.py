@@ -4,8 +4,9 @@ With ``v_s`` the body and ``v_u`` the wheel velocity (observed, ``observation="s
 force is ``F = c (-alpha v_s + (1 - alpha) v_u)``: ``alpha = 1`` is skyhook (a damper to the
 sky on the body), ``alpha = 0`` groundhook (on the wheel), in between the hybrid law. Unless
 given, the gain ``c`` (and ``alpha`` for the hybrid) minimise the env's expected cost on the
-linear model under white road velocity (:mod:`agents.h2`), which is exact for the quarter car
-on ISO 8608 roads without saturation; the force limit is applied at run time (clipping).
+linear model under white road velocity (:mod:`macpherson_gym.agents.h2`), which is exact for
+the quarter car on ISO 8608 roads without saturation; the force limit is applied at run time
+(clipping).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .base import Agent
+from .base import Agent, core_env, obs_size
 from .h2 import expected_cost
 
 __all__ = ["SkyhookAgent", "tune_gain"]
@@ -25,7 +26,7 @@ HYBRID_ALPHAS = np.linspace(0.0, 1.0, 11)
 
 
 def _velocity_rows(env: gym.Env) -> tuple[int, int]:
-    u = env.unwrapped
+    u = core_env(env)
     if u.observation_mode != "state":
         raise ValueError("skyhook laws need observation='state' (body and wheel velocity)")
     names = u.observation_names
@@ -35,14 +36,14 @@ def _velocity_rows(env: gym.Env) -> tuple[int, int]:
 def _obs_gain(env: gym.Env, gain: float, alpha: float) -> np.ndarray:
     """Row ``g`` with action ``g @ obs`` (observations of velocity are in m/s)."""
     i_s, i_u = _velocity_rows(env)
-    g = np.zeros(env.observation_space.shape[0])
-    f_lim = env.unwrapped.actuator.force_limit_n
+    g = np.zeros(obs_size(env))
+    f_lim = core_env(env).actuator.force_limit_n
     g[i_s], g[i_u] = -alpha * gain / f_lim, (1.0 - alpha) * gain / f_lim
     return g
 
 
 def _cost(env: gym.Env, gain: float, alpha: float) -> float:
-    lm = env.unwrapped.linear_model()
+    lm = core_env(env).linear_model()
     g = _obs_gain(env, gain, alpha)[: lm.c_obs.shape[0]]
     return expected_cost(lm, -(g @ lm.c_obs)[None, :], intensity=1.0)
 
@@ -67,7 +68,7 @@ class SkyhookAgent(Agent):
     ) -> None:  # fmt: skip
         if law not in ("skyhook", "groundhook", "hybrid"):
             raise ValueError(f"law must be skyhook, groundhook or hybrid, got {law!r}")
-        super().__init__(env.observation_space.shape[0])
+        super().__init__(obs_size(env))
         self.name = law
         if alpha is None:
             if law == "hybrid":

@@ -34,7 +34,8 @@ from __future__ import annotations
 
 import json
 import pathlib
-from typing import Any
+from collections.abc import Callable
+from typing import Any, cast
 
 import numpy as np
 
@@ -50,7 +51,10 @@ __all__ = [
 ]
 
 FORMAT = "macpherson_gym.policy/1"
-ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0)}
+ACTIVATIONS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "tanh": np.tanh,
+    "relu": lambda x: np.maximum(x, 0.0),
+}
 #: env options that describe how a policy was trained (its episodes and its reward), not the
 #: env it needs to run; an evaluation sets them itself
 TRAINING_KEYS = ("road", "speed", "duration_s", "randomize", "reward_weights")
@@ -104,10 +108,12 @@ class NumpyPolicy(Agent):
         self.action_scale = (
             float(_scalar(arrays["action_scale"])) if "action_scale" in arrays else 1.0
         )
-        self.norm = None
+        #: observation normalisation ``(mean, var, epsilon, clip)``, or None
+        self.norm: tuple[np.ndarray, np.ndarray, float, float] | None = None
         if "obs_mean" in arrays:
-            self.norm = tuple(np.asarray(arrays[k], float) for k in ("obs_mean", "obs_var"))
-            self.norm += (float(_scalar(arrays["obs_epsilon"])), float(_scalar(arrays["obs_clip"])))
+            mean, var = (np.asarray(arrays[k], float) for k in ("obs_mean", "obs_var"))
+            eps, clip = (float(_scalar(arrays[k])) for k in ("obs_epsilon", "obs_clip"))
+            self.norm = (mean, var, eps, clip)
         self.command = str(_scalar(arrays["command"])) if "command" in arrays else ""
         super().__init__(self.weights[0].shape[1])
 
@@ -139,7 +145,7 @@ def save_policy(path: str | pathlib.Path, **arrays: Any) -> pathlib.Path:
     data.setdefault("format", np.asarray(FORMAT))
     _validate(data, str(path))
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **data)
+    np.savez(path, **cast(dict[str, Any], data))
     return path
 
 

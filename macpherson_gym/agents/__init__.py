@@ -1,0 +1,65 @@
+"""Controllers behind one SB3-style ``predict`` interface, built for a given env by :func:`make`.
+
+Names: ``passive``, ``skyhook``, ``groundhook``, ``hybrid``, ``lqr``, ``lqr_preview``, ``ppo``,
+``sac`` (the last two load the policies shipped for the env's id in ``policies/`` beside this
+module, package data of the wheel).
+"""
+
+from __future__ import annotations
+
+import pathlib
+from typing import Any
+
+import gymnasium as gym
+
+from .base import Agent, obs_size
+from .lqr import LQRAgent
+from .passive import PassiveAgent
+from .policy import NumpyPolicy, load_policy
+from .skyhook import SkyhookAgent
+
+__all__ = ["Agent", "NAMES", "NumpyPolicy", "make", "shipped_policy_path", "optimise_passive"]
+
+NAMES = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqr_preview", "ppo", "sac")
+POLICY_DIR = pathlib.Path(__file__).resolve().parent / "policies"
+
+
+def shipped_policy_path(env_id: str, algo: str) -> pathlib.Path:
+    """Where the shipped policy of ``algo`` for ``env_id`` lives (it may not exist)."""
+    short = env_id.split("/")[-1].replace("-", "_").lower()
+    return POLICY_DIR / f"{short}_{algo}.npz"
+
+
+def make(name: str, env: gym.Env, **options: Any) -> Agent:
+    """Build the named controller for ``env``; options go to its constructor."""
+    if name == "passive":
+        return PassiveAgent(env, **options)
+    if name in ("skyhook", "groundhook", "hybrid"):
+        return SkyhookAgent(env, law=name, **options)
+    if name in ("lqr", "lqr_preview"):
+        return LQRAgent(env, preview=name == "lqr_preview", **options)
+    if name in ("ppo", "sac"):
+        env_id = env.spec.id if env.spec is not None else type(env.unwrapped).__name__
+        path = pathlib.Path(options.pop("path", shipped_policy_path(env_id, name)))
+        if options:
+            raise ValueError(f"unknown options for {name}: {sorted(options)}")
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"no shipped {name} policy for {env_id} (looked for {path}); train one with "
+                f"python -m train.train --algo {name} --env {env_id}"
+            )
+        policy = load_policy(path)
+        if policy.obs_dim != obs_size(env):
+            raise ValueError(
+                f"{path} expects observations of size {policy.obs_dim}, the env gives "
+                f"{obs_size(env)} (make the env with {policy.env_options})"
+            )
+        return policy
+    raise ValueError(f"unknown agent {name!r}; choose from {NAMES}")
+
+
+def optimise_passive(env_id: str, **options: Any):
+    """Spring rate and damping minimising the passive cost; see :mod:`.optimise`."""
+    from .optimise import optimise_passive as run
+
+    return run(env_id, **options)

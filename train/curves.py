@@ -5,9 +5,9 @@ folder's evaluation log (``eval/evaluations.npz``: the fixed evaluation episodes
 :mod:`train.envs`, also while a run is still going), groups the runs by env id and env options,
 and draws the cost (mean ``-reward`` per step over the episodes) against timesteps for PPO and
 SAC: the mean over seeds and its min-max spread. Passive and LQR (and preview LQR with
-``preview``) are evaluated with :func:`agents.make` on the same episodes. Writes ``curves.png``
-and ``curves.md`` (the table of final costs) to ``--out``. Run folders are read as data
-(:mod:`train.runs`: ``config.yml`` and ``eval/evaluations.npz`` only); an error is one
+``preview``) are evaluated with :func:`macpherson_gym.agents.make` on the same episodes. Writes
+``curves.png`` and ``curves.md`` (the table of final costs) to ``--out``. Run folders are read
+as data (:mod:`train.runs`: ``config.yml`` and ``eval/evaluations.npz`` only); an error is one
 ``error:`` line.
 """
 

@@ -225,7 +225,7 @@ def baseline_levels(
 
     LQR needs the full state (``observation="state"``); with sensors only passive is given.
     """
-    import agents
+    from macpherson_gym import agents
 
     names = ["passive"]
     if env_kwargs.get("observation", "state") == "state":
@@ -242,7 +242,7 @@ def baseline_levels(
 def run_metrics(run_dir: pathlib.Path, config: dict, session: dict[str, Any]) -> dict[str, Any]:
     """``metrics.json`` of a run: ``session`` (timesteps, speed) and the cost of its exported
     ``policy.npz``, of its best evaluation and of passive and LQR on its evaluation episodes."""
-    from agents.policy import load_policy
+    from macpherson_gym.agents.policy import load_policy
     from train.callbacks import read_evaluations
 
     env_id, env_kwargs, seeds = config["env_id"], config["env_kwargs"], config["eval_seeds"]

@@ -1,8 +1,8 @@
 """Export a trained SB3 policy and its VecNormalize statistics to the numpy ``.npz`` schema.
 
 ``python -m train.export RUN_DIR_OR_MODEL [--best] [--out PATH]`` writes the schema
-``macpherson_gym.policy/1`` of :mod:`agents.policy` (default: ``policy.npz`` in the run
-folder), after checking that it gives SB3's deterministic actions to 1e-5.
+``macpherson_gym.policy/1`` of :mod:`macpherson_gym.agents.policy` (default: ``policy.npz`` in
+the run folder), after checking that it gives SB3's deterministic actions to 1e-5.
 ``python -m train.export POLICY.npz`` checks a policy file and prints what it holds.
 
 A run folder is read as data (:mod:`train.runs`): the weights from the model zip's
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.policy import PolicyFileError, load_policy, save_policy
+from macpherson_gym.agents.policy import PolicyFileError, load_policy, save_policy
 from train import runs
 from train.callbacks import companions
 from train.envs import make_env, run_wrappers
@@ -160,7 +160,8 @@ def export_policy(
         Its observation statistics are stored (reward scaling plays no part in acting).
     out : path
     env_id, env_kwargs, command
-        Stored for :func:`agents.make` and :mod:`benchmarks.compare` (``env_kwargs`` as JSON).
+        Stored for :func:`macpherson_gym.agents.make` and :mod:`benchmarks.compare`
+        (``env_kwargs`` as JSON).
     n_check : int
         Random observations on which the file must reproduce SB3's actions to 1e-5 (0: none).
     action_scale : float

@@ -207,7 +207,7 @@ def save_normalization(vec_normalize: Any, path: pathlib.Path) -> None:
     """Write ``vec_normalize``'s observation statistics to ``path`` (``.npz``, plain arrays).
 
     ``norm_obs`` (bool) and, with it, ``obs_mean``, ``obs_var`` (float64), ``obs_epsilon`` and
-    ``obs_clip``: the fields of the policy schema of :mod:`agents.policy`.
+    ``obs_clip``: the fields of the policy schema of :mod:`macpherson_gym.agents.policy`.
     """
     arrays: dict[str, Any] = {"norm_obs": np.asarray(bool(vec_normalize.norm_obs))}
     if vec_normalize.norm_obs:

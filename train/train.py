@@ -46,7 +46,7 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 import macpherson_gym
-from agents import shipped_policy_path
+from macpherson_gym.agents import shipped_policy_path
 from train import callbacks as cb
 from train import config as cfg
 from train import envs, runs
@@ -140,7 +140,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--threads", type=int, default=1, help="torch threads (1 is fastest for small nets)"
     )
     p.add_argument(
-        "--export", help="also write the exported policy here ('shipped': agents/policies/)"
+        "--export",
+        help="also write the exported policy here ('shipped': macpherson_gym/agents/policies/)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)

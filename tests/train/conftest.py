@@ -1,21 +1,11 @@
-"""Fixtures of the training tests: tiny trained run folders, made once per session.
-
-The repository root goes first on ``sys.path``: started as ``pytest`` (not ``python -m
-pytest``) the root is not on it, and this folder's name would make ``train`` a namespace
-package of the tests instead of the package at the root.
-"""
+"""Fixtures of the training tests: tiny trained run folders, made once per session."""
 
 from __future__ import annotations
 
 import pathlib
 import shutil
-import sys
 
 import pytest
-
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 #: a few hundred steps of tiny nets on 0.5 s episodes, one env, checkpoints and evaluations
 TINY = {

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-import agents
+from macpherson_gym import agents
 from train.train import main
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

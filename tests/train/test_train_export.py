@@ -13,8 +13,8 @@ import torch.nn as nn
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-import agents
-from agents.policy import PolicyFileError, load_policy
+from macpherson_gym import agents
+from macpherson_gym.agents.policy import PolicyFileError, load_policy
 from train import export
 
 ENV_ID = "macpherson_gym/McPherson-v0"

@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 import macpherson_gym  # noqa: F401  (registers the envs)
+from macpherson_gym.envs.checks import check_action
 from macpherson_gym.envs.step_kernel import step_serial
 
 __all__ = [
@@ -89,7 +90,7 @@ def step_breakdown(env_id: str, calls: int = 20_000) -> dict[str, float]:
         "total": best_time(wrapped, calls),
         "env.step": best_time(unwrapped, calls),
         "kernel": best_time(kernel, calls),
-        "action check": best_time(lambda: core._check_action(a), calls),
+        "action check": best_time(lambda: check_action(a), calls),
         "observation": best_time(core._observation, calls),
         "info": best_time(lambda: core._info(core._batch.info[0].tolist()), calls),
         "reset per step": best_time(lambda: core.reset(), 50) / core.max_steps,

@@ -19,7 +19,10 @@ def check_range(
     low_open: bool = False,
     high_open: bool = False,
 ) -> None:
-    """Raise `ValueError` unless every element of ``value`` is finite and in the range.
+    """Raise `ValueError` unless every element of ``value`` is a finite real number in the range.
+
+    Strings (even numeric ones), booleans, complex numbers and other objects are refused: a
+    value that passes is stored as given, so it must already be a number.
 
     Parameters
     ----------
@@ -32,10 +35,13 @@ def check_range(
     low_open, high_open : bool
         Exclude the bound itself.
     """
-    arr = np.asarray(value, dtype=float)
     lo = "(" if low_open else "["
     hi = ")" if high_open else "]"
     allowed = f"{lo}{low:g}, {high:g}{hi}"
+    raw = np.asarray(value) if not isinstance(value, str) else None
+    if raw is None or raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be a real number in {allowed}, got {value!r}")
+    arr = raw.astype(float, copy=False)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite and in {allowed}, got {value!r}")
     ok_low = arr > low if low_open else arr >= low

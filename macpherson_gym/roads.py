@@ -71,6 +71,25 @@ class Road(Protocol):
         ...
 
 
+#: the longest FFT an ISO 8608 synthesis may take (256 MiB of float64 per array)
+MAX_FFT_POINTS = 2**25
+
+
+def check_grid(road: Road, dx_m: float, n_points: int) -> None:
+    """Raise `ValueError` if ``road`` cannot be realised on this grid within the size caps.
+
+    Only the ISO 8608 synthesis (directly, in a :class:`Sum`, or drawn by :class:`Mix`) needs
+    more than the grid itself; its FFT grows as the spacing ``dx_m`` [m] shrinks.
+    """
+    if isinstance(road, ISO8608):
+        road.fft_points(dx_m, n_points)
+    elif isinstance(road, Mix):
+        ISO8608().fft_points(dx_m, n_points)  # Mix draws ISO8608 roads of default n_min
+    elif isinstance(road, Sum):
+        for part in road.parts:
+            check_grid(part, dx_m, n_points)
+
+
 def iso8608_psd(n: np.ndarray, road_class: str) -> np.ndarray:
     """ISO 8608 displacement PSD ``Gd(n) = Gd(n0) (n/n0)^-2`` [m^3] at spatial frequency n [1/m]."""
     check_choice("road_class", road_class, ISO8608_GD_N0)
@@ -100,11 +119,22 @@ class ISO8608:
         check_range("n_max", self.n_max, self.n_min, low_open=True)
         check_range("max_frequency_hz", self.max_frequency_hz, 0.0, low_open=True)
 
+    def fft_points(self, dx_m: float, n_points: int) -> int:
+        """FFT length of a synthesis on ``n_points`` points ``dx_m`` [m] apart (checked)."""
+        n_fft = int(max(n_points, np.ceil(2.0 / (self.n_min * dx_m))))
+        n_fft += n_fft % 2
+        if n_fft > MAX_FFT_POINTS:
+            raise ValueError(
+                f"n_min = {self.n_min} cycles/m on a road grid of {n_points} points {dx_m:.3g} m "
+                f"apart needs an FFT of {n_fft} points, more than the {MAX_FFT_POINTS} allowed "
+                "(raise n_min, the speed or dt, or shorten the episode)"
+            )
+        return n_fft
+
     def realize(self, x_m, speed_mps, rng, resolution_s):
         x_m = np.asarray(x_m, dtype=float)
         dx = x_m[1] - x_m[0]
-        n_fft = int(max(x_m.size, np.ceil(2.0 / (self.n_min * dx))))
-        n_fft += n_fft % 2
+        n_fft = self.fft_points(dx, x_m.size)
         freqs = np.fft.rfftfreq(n_fft, d=dx)  # [cycles/m]
         n_top = min(self.n_max, self.max_frequency_hz / speed_mps, 0.5 / dx)
         band = (freqs >= self.n_min) & (freqs <= n_top)
@@ -307,6 +337,13 @@ class Mix:
             lo, hi = getattr(self, name)
             check_range(name, lo, 0.0, low_open=True)
             check_range(name, hi, lo)
+        for height in self.event_height_m:  # the ranges' ends must make valid events
+            for length in self.event_length_m:
+                try:
+                    Bump(height, length)
+                except ValueError as exc:
+                    raise ValueError(f"event_height_m and event_length_m ranges can draw an "
+                                     f"invalid event: {exc}") from None  # fmt: skip
 
     def sample(self, rng: np.random.Generator, road_length_m: float) -> Sum:
         """Draw this episode's concrete road (an ISO 8608 road plus an optional event)."""

@@ -41,6 +41,7 @@ import gymnasium as gym
 import numpy as np
 
 from ._validation import check_range
+from .envs.checks import check_speed
 from .road_spec import road_from_spec
 
 __all__ = ["RoadDistribution", "PassiveRelativeReward", "ActionScale", "passive_episode_cost"]
@@ -70,8 +71,7 @@ class RoadDistribution(gym.Wrapper):
         if road is not None:
             self.options["road"] = road_from_spec(road)
         if speed is not None:
-            core = env.unwrapped
-            self.options["speed"] = core._check_speed(speed, "speed")  # type: ignore[attr-defined]
+            self.options["speed"] = check_speed(speed, "speed")
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         return self.env.reset(seed=seed, options={**self.options, **(options or {})})

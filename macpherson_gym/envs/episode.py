@@ -17,6 +17,7 @@ from ..models.kernel_support import OUTPUTS
 from ..rewards import BUMP_STOP_SCALE_M, TERMS
 from ..road_spec import road_from_spec
 from . import step_kernel
+from .checks import check_speed
 from .observation import PREVIEW_SCALE_M
 
 __all__ = ["Episode", "EpisodeBatch", "RESET_OPTIONS", "ROAD_DTYPES"]
@@ -65,6 +66,27 @@ class Episode(NamedTuple):
     road_zd: np.ndarray
 
 
+#: caps on the road grids, checked before anything is allocated: points per episode (3600 s
+#: at dt = 1 ms and 4 substeps is 28.8 M) and bytes over the whole batch
+MAX_ROAD_POINTS = 2**25
+MAX_BATCH_ROAD_BYTES = 8 * 2**30
+
+
+def _check_road_size(n: int, n_grid: int, itemsize: int) -> None:
+    if n_grid > MAX_ROAD_POINTS:
+        raise ValueError(
+            f"duration_s, dt, substeps and preview give a road grid of {n_grid} points an "
+            f"episode, more than the {MAX_ROAD_POINTS} allowed (raise dt or shorten duration_s)"
+        )
+    size = 2 * n * n_grid * itemsize
+    if size > MAX_BATCH_ROAD_BYTES:
+        raise ValueError(
+            f"num_envs = {n} episodes of {n_grid} road points need {size / 2**30:.1f} GiB of "
+            f"road, more than the {MAX_BATCH_ROAD_BYTES / 2**30:g} GiB allowed (fewer envs, "
+            "shorter episodes or road_dtype='float32')"
+        )
+
+
 class EpisodeBatch:
     """Per-env arrays of ``n`` episodes of one env configuration (see :mod:`.step_kernel`).
 
@@ -86,6 +108,7 @@ class EpisodeBatch:
         columns = {"params": n_state, "action": n_state + n_params}
         columns.update({"obs": columns["action"] + 1, "info": columns["action"] + 1 + n_obs})
         n_grid = sim.road_grid_points(env.integrator, env.max_steps, env.preview)
+        _check_road_size(n, n_grid, np.dtype(road_dtype).itemsize)
         self.floats = np.zeros((n, columns["info"] + step_kernel.N_INFO))
         self.ints = np.zeros((n, 5), dtype=np.int64)
         self.road = np.zeros((n, 2, n_grid), dtype=road_dtype)
@@ -134,7 +157,7 @@ class EpisodeBatch:
         options = dict(options or {})
         reject_unknown("reset option", options, RESET_OPTIONS)
         road = road_from_spec(options.get("road", env.road), "options['road']")
-        lo, hi = env._check_speed(options.get("speed", env.speed), "options['speed']")
+        lo, hi = check_speed(options.get("speed", env.speed), "options['speed']")
         speed = float(rng.uniform(lo, hi)) if hi > lo else lo
         nominal = env.nominal_params
         scaled = {k: getattr(nominal, k) * rng.uniform(*r) for k, r in env.randomize.items()}

@@ -9,8 +9,6 @@ for N envs, which computes actuator, RK4, outputs, failure check, observation an
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import operator
 from collections.abc import Mapping
 from types import ModuleType
@@ -26,7 +24,8 @@ from ..models.kernel_support import OUTPUTS
 from ..models.model_kernel import evaluate_rows
 from ..rewards import TERMS, RewardWeights, make_weights
 from ..road_spec import road_from_spec
-from ..roads import Mix, Road
+from ..roads import Mix, Road, check_grid
+from .checks import check_action, check_randomize, check_speed
 from .episode import FAILURE_ACC_MPS2, FAILURE_TRAVEL_FACTOR, RESET_OPTIONS, EpisodeBatch
 from .observation import channels, observation_names
 from .step_kernel import I_FAILURE, I_TRUNCATED, INFO_OFFSET, N_INFO, PAST_END, STEP, step_serial
@@ -97,7 +96,7 @@ class SuspensionEnv(gym.Env):
             reject_unknown("env option", unknown, self._option_names())
         self.nominal_params = self._resolve_params(preset, params)
         self.road = road_from_spec(road) if road is not None else Mix()
-        self.speed = self._check_speed(speed, "speed")
+        self.speed = check_speed(speed, "speed")
         self.integrator = sim.Integrator(dt=dt, substeps=substeps)
         check_range("duration_s", duration_s, dt, 3600.0)
         self.duration_s = float(duration_s)
@@ -110,9 +109,12 @@ class SuspensionEnv(gym.Env):
         check_range("preview", preview, 0, 1000)
         self.preview = int(preview)
         check_range("sensor_noise", sensor_noise, 0.0, 10.0)
+        if sensor_noise and observation != "sensors":
+            raise ValueError("sensor_noise needs observation='sensors' (the state observation is "
+                             f"exact), got sensor_noise={sensor_noise!r}")  # fmt: skip
         self.sensor_noise = float(sensor_noise)
         self.weights = make_weights(reward_weights, self.default_weights)
-        self.randomize = self._check_randomize(randomize)
+        self.randomize = check_randomize(randomize, self.nominal_params)
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
@@ -133,6 +135,8 @@ class SuspensionEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.params = self.nominal_params
         self._batch = EpisodeBatch(self, 1)
+        n_grid = self._batch.road.shape[-1]  # the slowest speed gives the finest road grid
+        check_grid(self.road, 0.5 * self.speed[0] * self.integrator.h, n_grid)
         self._bind_rows()
         self._info_keys = INFO_KEYS + self.info_extra
         self._pick_info = operator.itemgetter(*info_indices(self._info_keys))
@@ -169,26 +173,6 @@ class SuspensionEnv(gym.Env):
             raise ValueError(f"params must be a {expected.__name__}, got {type(params).__name__}")
         return params
 
-    @staticmethod
-    def _check_speed(speed: Any, name: str) -> tuple[float, float]:
-        lo, hi = (speed, speed) if np.isscalar(speed) else tuple(speed)
-        check_range(name, lo, 0.5, 100.0)
-        check_range(name, hi, lo, 100.0)
-        return float(lo), float(hi)
-
-    def _check_randomize(self, randomize: Mapping | None) -> dict[str, tuple[float, float]]:
-        if not randomize:
-            return {}
-        names = [f.name for f in dataclasses.fields(self.nominal_params)]
-        reject_unknown("randomize parameter", randomize, names)
-        out = {}
-        for name in sorted(randomize):
-            lo, hi = randomize[name]
-            check_range(f"randomize[{name!r}]", lo, 0.0, 10.0, low_open=True)
-            check_range(f"randomize[{name!r}]", hi, lo, 10.0)
-            out[name] = (float(lo), float(hi))
-        return out
-
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -206,7 +190,7 @@ class SuspensionEnv(gym.Env):
     def step(self, action):
         if not self._active:
             raise RuntimeError("call reset() before step()")
-        self._actions[0] = self._check_action(action)
+        self._actions[0] = check_action(action)
         step_serial(*self._kernel_args)
         counts = self._ints_row.tolist()
         truncated = bool(counts[I_TRUNCATED])
@@ -235,20 +219,6 @@ class SuspensionEnv(gym.Env):
         loads = component_loads(x[:-1], out["actuator_force_n"], out["road_height_m"], zd,
                                 self.params)  # fmt: skip
         return {k: float(v) for k, v in loads.items()}
-
-    @staticmethod
-    def _check_action(action) -> float:
-        """The action as a float clipped to [-1, 1]; `ValueError` on a bad shape or NaN/inf."""
-        try:
-            value = float(action.item())  # numpy arrays (and scalars) of size 1
-        except (AttributeError, ValueError, TypeError):
-            a = np.asarray(action, dtype=float)
-            if a.size != 1:
-                raise ValueError(f"action must have shape (1,), got shape {a.shape}") from None
-            value = float(a.reshape(-1)[0])
-        if not math.isfinite(value):
-            raise ValueError(f"action must be finite, got {value!r}")
-        return min(max(value, -1.0), 1.0)
 
     def _info(self, values: list[float]) -> dict[str, Any]:
         """Info dict from a kernel ``info`` row (as a list)."""

@@ -72,6 +72,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .._validation import check_range
+from .checks import check_actions
 from .episode import Episode, EpisodeBatch
 from .mcpherson import McPhersonEnv
 from .quarter_car import QuarterCarEnv
@@ -107,6 +108,9 @@ class SuspensionVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         check_range("num_envs", num_envs, 1, 10_000_000)
         self.num_envs = int(num_envs)
+        if options.get("info_loads"):
+            raise ValueError("info_loads is available in the single env only (the vector env's "
+                             "infos hold no component loads); use gym.make")  # fmt: skip
         #: The configuration: a single env built with the same options (its state is unused).
         self.env = self.env_class(**options)
         self.render_mode = None
@@ -221,10 +225,7 @@ class SuspensionVectorEnv(VectorEnv):
         if not self._started:
             raise RuntimeError("call reset() before step()")
         batch = self._batch
-        a = np.asarray(actions, dtype=float)
-        if a.shape not in ((self.num_envs, 1), (self.num_envs,)):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {a.shape}")
-        a = a.reshape(self.num_envs)
+        a = check_actions(actions, self.num_envs)
         restart = self._autoreset
         if not np.all(np.isfinite(a[~restart])):
             raise ValueError("actions must be finite (NaN or inf given)")

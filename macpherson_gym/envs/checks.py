@@ -1,0 +1,108 @@
+"""Checks of env options and actions that need more than a range: speed, randomize, actions.
+
+Each raises `ValueError` naming the field and what is allowed, at construction (options) or at
+the call (actions), before anything changes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from .._validation import check_range, reject_unknown
+
+__all__ = ["check_speed", "check_randomize", "check_action", "check_actions", "ALL_CORNERS_MAX"]
+
+#: up to this many randomised parameters, every corner of their box of factors is checked at
+#: construction; beyond, each factor's two ends (the others nominal) and the all-low and
+#: all-high corners (a McPherson parameter set takes ~10 ms to build and check)
+ALL_CORNERS_MAX = 6
+_REAL = "iuf"  # numpy dtype kinds of real numbers
+
+
+def check_speed(speed: Any, name: str) -> tuple[float, float]:
+    """``(low, high)`` [m/s] of a speed or a ``(low, high)`` speed range, each in [0.5, 100]."""
+    if np.ndim(speed) == 0 and not isinstance(speed, (str, bytes)):
+        lo = hi = speed
+    elif isinstance(speed, (tuple, list, np.ndarray)) and len(speed) == 2:
+        lo, hi = speed
+    else:
+        raise ValueError(f"{name} must be a speed [m/s] or a (low, high) range, got {speed!r}")
+    check_range(name, lo, 0.5, 100.0)
+    check_range(name, hi, 0.5, 100.0)
+    if hi < lo:
+        raise ValueError(f"{name} range is reversed: low {lo!r} > high {hi!r}")
+    return float(lo), float(hi)
+
+
+def check_randomize(randomize: Mapping | None, nominal: Any) -> dict[str, tuple[float, float]]:
+    """Per-episode factor ranges ``{field: (low, high)}`` on the fields of ``nominal``.
+
+    Every draw lies in the box of the factor ranges, so its corners are built and checked (the
+    parameters' checks bound each field or are monotone in them, so the corners bound the box;
+    see :data:`ALL_CORNERS_MAX`): a range that could draw invalid parameters raises here, not
+    at some later reset.
+    """
+    if not randomize:
+        return {}
+    reject_unknown("randomize parameter", randomize, (f.name for f in dataclasses.fields(nominal)))
+    out = {}
+    for name in sorted(randomize):
+        field, r = f"randomize[{name!r}]", randomize[name]
+        if not isinstance(r, (tuple, list)) or len(r) != 2:
+            raise ValueError(f"{field} must be a (low, high) range of factors, got {r!r}")
+        check_range(field, r[0], 0.0, 10.0, low_open=True)
+        check_range(field, r[1], r[0], 10.0)
+        out[name] = (float(r[0]), float(r[1]))
+    ranges = list(out.values())
+    if len(out) <= ALL_CORNERS_MAX:
+        corners = [list(c) for c in itertools.product(*ranges)]
+    else:
+        ones = [1.0] * len(ranges)
+        corners = [ones[:i] + [r[j]] + ones[i + 1 :] for i, r in enumerate(ranges) for j in (0, 1)]
+        corners += [[r[0] for r in ranges], [r[1] for r in ranges]]
+    for corner in corners:
+        factors = dict(zip(out, corner, strict=True))
+        try:
+            nominal.replace(**{k: getattr(nominal, k) * f for k, f in factors.items()})
+        except ValueError as exc:
+            raise ValueError(
+                f"randomize can draw invalid parameters: at the factors {factors}: {exc}"
+            ) from None
+    return out
+
+
+def check_action(action: Any) -> float:
+    """One action as a float clipped to [-1, 1]; `ValueError` unless it is one finite real."""
+    kind = getattr(getattr(action, "dtype", None), "kind", "")
+    if kind and kind in _REAL:  # numpy arrays and scalars: the fast path
+        if action.size != 1:
+            raise ValueError(f"action must have shape (1,), got shape {action.shape}")
+        value = float(action.item())
+    elif isinstance(action, (float, int)) and not isinstance(action, bool):
+        value = float(action)
+    else:
+        a = None if isinstance(action, (str, bytes)) else np.asarray(action)
+        if a is None or a.dtype.kind not in _REAL:
+            raise ValueError(f"action must be a real number, got {action!r:.80}")
+        if a.size != 1:
+            raise ValueError(f"action must have shape (1,), got shape {a.shape}")
+        value = float(a.reshape(-1)[0])
+    if not math.isfinite(value):
+        raise ValueError(f"action must be finite, got {value!r}")
+    return min(max(value, -1.0), 1.0)
+
+
+def check_actions(actions: Any, num_envs: int) -> np.ndarray:
+    """A batch of actions as float64 of shape ``(num_envs,)`` (not yet clipped)."""
+    a = None if isinstance(actions, (str, bytes)) else np.asarray(actions)
+    if a is None or a.dtype.kind not in _REAL:
+        raise ValueError(f"actions must be real numbers, got {actions!r:.80}")
+    if a.shape not in ((num_envs, 1), (num_envs,)):
+        raise ValueError(f"actions must have shape ({num_envs}, 1), got {a.shape}")
+    return a.astype(float, copy=False).reshape(num_envs)

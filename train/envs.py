@@ -2,9 +2,9 @@
 
 Seeds: the ``n`` training envs of run seed ``s`` start from road seeds ``1000 s + n k + i`` (env
 ``i``, ``k`` resumes so far), so runs of different seeds never share a road stream; evaluation
-during training uses the fixed episodes :func:`eval_seeds` (from :data:`EVAL_SEED_BASE`, apart
-from the training seeds and from the benchmark suite's seeds in :mod:`macpherson_gym.evaluation`),
-the same at every evaluation.
+during training uses the fixed episodes :func:`eval_seeds` (from
+:data:`TRAINING_EVAL_SEED_BASE`, apart from the training seeds and from the benchmark suite's
+``macpherson_gym.evaluation.EVAL_SEED_BASE``), the same at every evaluation.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from stable_baselines3.common.vec_env import (
 import macpherson_gym  # noqa: F401  (registers the envs, also in subprocesses)
 
 __all__ = [
-    "EVAL_SEED_BASE",
+    "TRAINING_EVAL_SEED_BASE",
     "VEC_KINDS",
     "EpisodeSeeds",
     "eval_seeds",
@@ -43,19 +43,20 @@ __all__ = [
     "measure_wrappers",
 ]
 
-EVAL_SEED_BASE = 2_000_000
+#: first road seed of the evaluation episodes during training (the suite's start at 1e6)
+TRAINING_EVAL_SEED_BASE = 2_000_000
 SEED_STRIDE = 1000  # road seeds per run seed: runs never share a training road stream
 VEC_KINDS = ("dummy", "subproc", "native")
 
 
 def eval_seeds(n: int) -> list[int]:
     """Road seeds of the ``n`` fixed evaluation episodes used during training."""
-    return [EVAL_SEED_BASE + i for i in range(n)]
+    return [TRAINING_EVAL_SEED_BASE + i for i in range(n)]
 
 
 def train_seed(seed: int, n_envs: int = 1, segment: int = 0) -> int:
     """First road seed of the ``n_envs`` training envs of run ``seed`` after ``segment`` resumes."""
-    top = EVAL_SEED_BASE // (2 * SEED_STRIDE)
+    top = TRAINING_EVAL_SEED_BASE // (2 * SEED_STRIDE)
     if not 0 <= seed < top:
         raise ValueError(f"seed must be in [0, {top}), got {seed}")
     if n_envs * (segment + 1) > SEED_STRIDE:
@@ -129,20 +130,9 @@ def make_train_env(
 
 
 def native_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any]) -> VecEnv:
-    """The library's native batched vector env through its SB3 adapter (bit-identical to dummy).
+    """The library's native batched vector env through its SB3 adapter (same rollouts as dummy)."""
+    from macpherson_gym.vector import sb3 as adapter
 
-    Raises
-    ------
-    NotImplementedError
-        If :mod:`macpherson_gym.vector.sb3` is not available.
-    """
-    try:
-        from macpherson_gym.vector import sb3 as adapter  # type: ignore[import-not-found]
-    except ImportError as exc:
-        raise NotImplementedError(
-            "--vec native needs the library's batched vector env with an SB3 adapter "
-            "(macpherson_gym.vector.sb3), which is not available; use --vec dummy or subproc"
-        ) from exc
     return adapter.make_vec_env(env_id, n_envs, **env_kwargs)
 
 

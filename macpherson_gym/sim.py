@@ -71,9 +71,9 @@ def full_derivatives(model: ModuleType, params, actuator: ActuatorConfig, x, com
     _check_full_state(x)
     args = (params.packed, x, command_n, z, zd)
     shape, rows = broadcast_rows(args, (True, True, False, False, False))
-    out = np.empty((rows[1].shape[0], 5))
+    out = np.empty((rows[1].shape[0], sim_kernel.N_FULL))
     sim_kernel.derivative_rows(model.MODEL_ID, *rows, *_actuator_flags(actuator), out)
-    return out.reshape(shape + (5,))
+    return out.reshape(shape + out.shape[-1:])
 
 
 def _actuator_flags(actuator: ActuatorConfig) -> tuple[bool, float]:
@@ -81,8 +81,11 @@ def _actuator_flags(actuator: ActuatorConfig) -> tuple[bool, float]:
 
 
 def _check_full_state(x) -> None:
-    if np.shape(x)[-1:] != (5,):
-        raise ValueError(f"x must have shape (..., 5) (4 states and the force), got {np.shape(x)}")
+    n = sim_kernel.N_FULL
+    if np.shape(x)[-1:] != (n,):
+        raise ValueError(
+            f"x must have shape (..., {n}) ({n - 1} states and the force), got {np.shape(x)}"
+        )
 
 
 def step(
@@ -114,10 +117,10 @@ def step(
     shape, rows = broadcast_rows(args, (True, True, False, True, True))
     if rows[3].shape[1] != integrator.points_per_step + 1:
         raise ValueError(f"road_z must have {integrator.points_per_step + 1} points per period")
-    out = np.empty((rows[1].shape[0], 5))
+    out = np.empty((rows[1].shape[0], sim_kernel.N_FULL))
     semi, tau = _actuator_flags(actuator)
     road = np.stack(rows[3:], axis=1)
     sim_kernel.step_rows(
         model.MODEL_ID, *rows[:3], road, semi, tau, integrator.h, integrator.substeps, out
     )
-    return out.reshape(shape + (5,))
+    return out.reshape(shape + out.shape[-1:])

@@ -11,7 +11,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .. import sim
+from .. import sim, sim_kernel
 from .._validation import check_choice, reject_unknown
 from ..models.kernel_support import OUTPUTS
 from ..rewards import BUMP_STOP_SCALE_M, TERMS
@@ -103,14 +103,14 @@ class EpisodeBatch:
     def __init__(self, env, n: int, road_dtype: str = "float64") -> None:
         check_choice("road_dtype", road_dtype, ROAD_DTYPES)
         self.env, self.n = env, n
-        n_state = 5 + env.actuator.delay_steps
+        n_state = sim_kernel.N_FULL + env.actuator.delay_steps  # full state, delay buffer
         n_params, n_obs = env.nominal_params.packed.shape[-1], env.observation_space.shape[0]
         columns = {"params": n_state, "action": n_state + n_params}
         columns.update({"obs": columns["action"] + 1, "info": columns["action"] + 1 + n_obs})
         n_grid = sim.road_grid_points(env.integrator, env.max_steps, env.preview)
         _check_road_size(n, n_grid, np.dtype(road_dtype).itemsize)
         self.floats = np.zeros((n, columns["info"] + step_kernel.N_INFO))
-        self.ints = np.zeros((n, 5), dtype=np.int64)
+        self.ints = np.zeros((n, step_kernel.N_INTS), dtype=np.int64)
         self.road = np.zeros((n, 2, n_grid), dtype=road_dtype)
         self._layout = (n_state, columns)
         self._bind_views()

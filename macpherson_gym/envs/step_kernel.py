@@ -14,14 +14,16 @@ array          shape          content
 =============  =============  ================================================================
 ``config``     (C,)           settings shared by the batch (:data:`CONFIG`), then each
                               observation channel's scale, then its output-row index
-``floats``     (N, F)         columns (offsets in ``config``): model state and actuator force
-                              (5) and delay buffer (D actions, oldest first); packed model
+``floats``     (N, F)         columns (offsets in ``config``): the full state
+                              (``sim_kernel.FULL_STATE``: model state and actuator force) and
+                              the delay buffer (D actions, oldest first); packed model
                               parameters; the clipped action; the observation before sensor
-                              noise (kept on a failure); ``info``: reward, the 6 negated reward
-                              terms, the output row (``kernel_support.OUTPUTS``), road height [m]
-``ints``       (N, 5)         int64: control steps taken, steps in the episode, failure code
-                              (:data:`FAILURES`), truncated, mode (:data:`STEP`, :data:`START`,
-                              :data:`SKIP`)
+                              noise (kept on a failure); ``info`` (:data:`INFO`): reward, the
+                              negated reward terms, the output row (``kernel_support.OUTPUTS``),
+                              road height [m]
+``ints``       (N, I)         int64, :data:`INTS`: control steps taken, steps in the episode,
+                              failure code (:data:`FAILURES`), truncated, mode (:data:`STEP`,
+                              :data:`START`, :data:`SKIP`)
 ``road``       (N, 2, G)      road height [m] and rate [m/s] on the half-substep grid
                               (float64, or float32 to save memory)
 =============  =============  ================================================================
@@ -44,20 +46,27 @@ from ..models.kernel_support import (
     P_TRAVEL_LIMIT,
     jit,
 )
-from ..models.model_kernel import outputs, valid
-from ..sim_kernel import rk4
+from ..models.model_kernel import N_STATE, outputs, valid
+from ..rewards import TERMS
+from ..sim_kernel import I_FORCE, N_FULL, load_state, rk4
 
 __all__ = [
     "CONFIG",
+    "INTS",
+    "INFO",
     "I_STEP",
     "I_N_STEPS",
     "I_FAILURE",
     "I_TRUNCATED",
     "I_MODE",
     "N_CONFIG",
+    "N_INTS",
     "FAILURES",
     "PAST_END",
+    "INFO_REWARD",
+    "INFO_TERMS",
     "INFO_OFFSET",
+    "INFO_ROAD",
     "N_INFO",
     "STEP",
     "START",
@@ -71,18 +80,32 @@ STEP, START, SKIP = 0, 1, 2  # what the kernel does with an env (``mode``)
 
 #: Entries of the ``config`` vector (``col_*``: column offsets in ``floats``).
 CONFIG = (
-    "model", "h", "substeps", "time_constant_s", "force_limit_n", "semi_active", "delay_steps",
-    "preview", "points_per_step", "n_channels", "w_comfort", "w_handling", "w_camber",
-    "w_travel", "w_effort", "w_bump_stop", "w_failure", "failure_travel_factor",
-    "failure_acc_mps2", "bump_stop_scale_m", "preview_scale_m", "col_params", "col_action",
-    "col_obs", "col_info",
-)  # fmt: skip
-(C_MODEL, C_H, C_SUBSTEPS, C_TAU, C_FORCE_LIMIT, C_SEMI, C_DELAY, C_PREVIEW, C_PPS, C_CHANNELS,
- C_W, C_W_FAILURE, C_TRAVEL_FACTOR, C_ACC_LIMIT, C_BUMP_SCALE, C_PREVIEW_SCALE, C_PARAMS,
- C_ACTION, C_OBS, C_INFO,
- ) = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 16, 17, 18, 19, 20, 21, 22, 23, 24)  # fmt: skip
+    ("model", "h", "substeps", "time_constant_s", "force_limit_n", "semi_active", "delay_steps")
+    + ("preview", "points_per_step", "n_channels")
+    + tuple(f"w_{term}" for term in TERMS)
+    + ("w_failure", "failure_travel_factor", "failure_acc_mps2", "bump_stop_scale_m")
+    + ("preview_scale_m", "col_params", "col_action", "col_obs", "col_info")
+)
+C_MODEL, C_H, C_SUBSTEPS = CONFIG.index("model"), CONFIG.index("h"), CONFIG.index("substeps")
+C_TAU, C_FORCE_LIMIT = CONFIG.index("time_constant_s"), CONFIG.index("force_limit_n")
+C_SEMI, C_DELAY = CONFIG.index("semi_active"), CONFIG.index("delay_steps")
+C_PREVIEW, C_PPS = CONFIG.index("preview"), CONFIG.index("points_per_step")
+C_CHANNELS = CONFIG.index("n_channels")
+C_W = CONFIG.index(f"w_{TERMS[0]}")  # the weights of ``rewards.TERMS`` follow, in order
+C_W_FAILURE = CONFIG.index("w_failure")
+C_TRAVEL_FACTOR, C_ACC_LIMIT = (
+    CONFIG.index("failure_travel_factor"),
+    CONFIG.index("failure_acc_mps2"),
+)
+C_BUMP_SCALE, C_PREVIEW_SCALE = CONFIG.index("bump_stop_scale_m"), CONFIG.index("preview_scale_m")
+C_PARAMS, C_ACTION = CONFIG.index("col_params"), CONFIG.index("col_action")
+C_OBS, C_INFO = CONFIG.index("col_obs"), CONFIG.index("col_info")
 N_CONFIG = len(CONFIG)  # the channels' scales and output indices follow
-I_STEP, I_N_STEPS, I_FAILURE, I_TRUNCATED, I_MODE = range(5)  # columns of ``ints``
+#: Columns of ``ints``.
+INTS = ("step", "n_steps", "failure", "truncated", "mode")
+I_STEP, I_N_STEPS, I_FAILURE = INTS.index("step"), INTS.index("n_steps"), INTS.index("failure")
+I_TRUNCATED, I_MODE = INTS.index("truncated"), INTS.index("mode")
+N_INTS = len(INTS)
 #: Failure codes (index) and their reasons.
 FAILURES = (
     "",
@@ -91,9 +114,15 @@ FAILURES = (
     "suspension travel beyond {limit:g} m",
     "body acceleration beyond {acc:g} m/s^2",
 )
+F_STATE, F_OUTPUT, F_TRAVEL, F_ACC = range(1, len(FAILURES))
 PAST_END = len(FAILURES)  # failure code of a step asked for after the episode's last one
-INFO_OFFSET = 7  # the output row starts here in ``info`` (after reward and terms)
-N_INFO = INFO_OFFSET + len(OUTPUTS) + 1  # ... and the road height ends it
+#: Columns of an env's ``info`` block: reward, negated weighted terms, outputs, road height [m].
+INFO = ("reward",) + tuple(f"term_{t}" for t in TERMS) + OUTPUTS + ("road_height_m",)
+INFO_REWARD, INFO_TERMS = INFO.index("reward"), INFO.index(f"term_{TERMS[0]}")
+INFO_OFFSET = INFO.index(OUTPUTS[0])  # the output row starts here
+INFO_ROAD = INFO.index("road_height_m")
+N_INFO = len(INFO)
+_REST = (0.0,) * N_STATE  # the model state at the static equilibrium
 
 
 @jit(inline=True)
@@ -105,7 +134,7 @@ def _observe(config, floats, i, road, grid):
         channel = int(config[N_CONFIG + n_ch + j])
         floats[i, obs + j] = floats[i, out + channel] / config[N_CONFIG + j]
     for j in range(delay):
-        floats[i, obs + n_ch + j] = floats[i, 5 + j]
+        floats[i, obs + n_ch + j] = floats[i, N_FULL + j]
     here, pps, scale = road[i, 0, grid], int(config[C_PPS]), config[C_PREVIEW_SCALE]
     for j in range(preview):
         floats[i, obs + n_ch + delay + j] = (road[i, 0, grid + (j + 1) * pps] - here) / scale
@@ -116,11 +145,11 @@ def _failure(config, floats, i, out, travel_limit):
     """Failure code of env ``i``'s output row, which starts at column ``out``."""
     for j in range(len(OUTPUTS)):
         if not math.isfinite(floats[i, out + j]):
-            return 2
+            return F_OUTPUT
     if abs(floats[i, out + O_TRAVEL]) > config[C_TRAVEL_FACTOR] * travel_limit:
-        return 3
+        return F_TRAVEL
     if abs(floats[i, out + O_BODY_ACC]) > config[C_ACC_LIMIT]:
-        return 4
+        return F_ACC
     return 0
 
 
@@ -133,14 +162,20 @@ def _reward(config, p, action, floats, i):
     load_ratio = floats[i, out + O_DYNAMIC_LOAD] / p[P_STATIC_LOAD]
     travel_ratio = floats[i, out + O_TRAVEL] / p[P_TRAVEL_LIMIT]
     bump_ratio = floats[i, out + O_BUMP_PENETRATION] / config[C_BUMP_SCALE]
-    squares = (acc * acc, load_ratio * load_ratio, camber * camber, travel_ratio * travel_ratio,
-               action * action, bump_ratio * bump_ratio)  # fmt: skip
+    squares = (
+        acc * acc,
+        load_ratio * load_ratio,
+        camber * camber,
+        travel_ratio * travel_ratio,
+        action * action,
+        bump_ratio * bump_ratio,
+    )
     total = 0.0
     for j, square in enumerate(squares):
         term = -(config[C_W + j] * square)
-        floats[i, info + 1 + j] = term
+        floats[i, info + INFO_TERMS + j] = term
         total = total + term
-    floats[i, info] = total
+    floats[i, info + INFO_REWARD] = total
 
 
 @jit(inline=True)
@@ -153,8 +188,8 @@ def _start(config, floats, ints, road, i, model, p):
     for j in range(INFO_OFFSET):
         floats[i, info + j] = 0.0
     z, zd = road[i, 0, 0], road[i, 1, 0]
-    outputs(model, p, 0.0, 0.0, 0.0, 0.0, 0.0, False, z, zd, floats, i, info + INFO_OFFSET)
-    floats[i, info + INFO_OFFSET + len(OUTPUTS)] = z
+    outputs(model, p, _REST, 0.0, False, z, zd, floats, i, info + INFO_OFFSET)
+    floats[i, info + INFO_ROAD] = z
     _observe(config, floats, i, road, 0)
 
 
@@ -178,33 +213,34 @@ def step_env(i, config, floats, ints, road):
         return
     semi, delay, pps = config[C_SEMI] > 0.0, int(config[C_DELAY]), int(config[C_PPS])
     action, force_limit = floats[i, int(config[C_ACTION])], config[C_FORCE_LIMIT]
-    if delay:
-        command = floats[i, 5] * force_limit
+    if delay:  # the buffer follows the full state, oldest action first
+        command = floats[i, N_FULL] * force_limit
         for j in range(delay - 1):
-            floats[i, 5 + j] = floats[i, 6 + j]
-        floats[i, 4 + delay] = action
+            floats[i, N_FULL + j] = floats[i, N_FULL + 1 + j]
+        floats[i, N_FULL + delay - 1] = action
     else:
         command = action * force_limit
-    state = (floats[i, 0], floats[i, 1], floats[i, 2], floats[i, 3], floats[i, 4])
-    x = rk4(model, p, semi, config[C_TAU], config[C_H], int(config[C_SUBSTEPS]), state, command,
-            road, i, k * pps)  # fmt: skip
+    tau, h, substeps = config[C_TAU], config[C_H], int(config[C_SUBSTEPS])
+    x = rk4(model, p, semi, tau, h, substeps, load_state(floats, i), command, road, i, k * pps)
     ints[i, I_STEP] = k + 1
     ints[i, I_TRUNCATED] = 1 if k + 1 >= ints[i, I_N_STEPS] else 0
     finite = True
     for value in x:
         finite = finite and math.isfinite(value)
-    if not (finite and valid(model, p, x[1])):
-        ints[i, I_FAILURE] = 1
+    q = x[:N_STATE]
+    if not (finite and valid(model, p, q)):
+        ints[i, I_FAILURE] = F_STATE
         return
     grid = (k + 1) * pps
-    out = int(config[C_INFO]) + INFO_OFFSET
+    info = int(config[C_INFO])
+    out = info + INFO_OFFSET
     z, zd = road[i, 0, grid], road[i, 1, grid]
-    outputs(model, p, x[0], x[1], x[2], x[3], x[4], semi, z, zd, floats, i, out)
-    floats[i, out + len(OUTPUTS)] = z
+    outputs(model, p, q, x[I_FORCE], semi, z, zd, floats, i, out)
+    floats[i, info + INFO_ROAD] = z
     ints[i, I_FAILURE] = _failure(config, floats, i, out, p[P_TRAVEL_LIMIT])
     if ints[i, I_FAILURE]:
         return
-    for j in range(5):
+    for j in range(N_FULL):
         floats[i, j] = x[j]
     _reward(config, p, action, floats, i)
     _observe(config, floats, i, road, grid)

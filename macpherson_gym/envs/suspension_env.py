@@ -21,14 +21,24 @@ from .. import sim
 from .._validation import check_choice, check_range, reject_unknown
 from ..actuator import make_actuator
 from ..models.kernel_support import OUTPUTS
-from ..models.model_kernel import evaluate_rows
+from ..models.model_kernel import ROW_OUTPUTS, evaluate_rows
 from ..rewards import TERMS, RewardWeights, make_weights
 from ..road_spec import road_from_spec
 from ..roads import Mix, Road, check_grid
+from ..sim_kernel import N_FULL
 from .checks import check_action, check_randomize, check_speed
 from .episode import FAILURE_ACC_MPS2, FAILURE_TRAVEL_FACTOR, RESET_OPTIONS, EpisodeBatch
 from .observation import channels, observation_names
-from .step_kernel import I_FAILURE, I_TRUNCATED, INFO_OFFSET, N_INFO, PAST_END, STEP, step_serial
+from .step_kernel import (
+    I_FAILURE,
+    I_TRUNCATED,
+    INFO,
+    INFO_OFFSET,
+    INFO_TERMS,
+    PAST_END,
+    STEP,
+    step_serial,
+)
 
 if TYPE_CHECKING:
     from ..render import Viewer
@@ -56,9 +66,7 @@ INFO_KEYS = (
 
 def info_indices(keys: tuple[str, ...]) -> list[int]:
     """Columns of the step kernel's ``info`` rows holding the info ``keys``."""
-    where = {name: INFO_OFFSET + j for j, name in enumerate(OUTPUTS)}
-    where["road_height_m"] = N_INFO - 1
-    return [where[key] for key in keys]
+    return [INFO.index(key) for key in keys]
 
 
 class SuspensionEnv(gym.Env):
@@ -203,7 +211,7 @@ class SuspensionEnv(gym.Env):
             return self._last_obs, penalty, True, truncated, info
         values = self._info_row.tolist()
         info = self._info(values)
-        info["reward_terms"] = dict(zip(TERMS, values[1:INFO_OFFSET], strict=True))
+        info["reward_terms"] = dict(zip(TERMS, values[INFO_TERMS:INFO_OFFSET], strict=True))
         if self.info_loads:
             info.update(self._loads())
         return self._observation(), values[0], False, truncated, info
@@ -241,7 +249,7 @@ class SuspensionEnv(gym.Env):
         semi = self.actuator.mode == "semi_active"
         x = np.asarray(x, dtype=float)
         rows = evaluate_rows(self.model.MODEL_ID, self.params.packed, x[:-1], x[-1], z, zd, semi)
-        out = {name: float(rows[4 + j]) for j, name in enumerate(OUTPUTS)}
+        out = {name: float(rows[ROW_OUTPUTS + j]) for j, name in enumerate(OUTPUTS)}
         out["road_height_m"] = z
         return out
 
@@ -256,7 +264,7 @@ class SuspensionEnv(gym.Env):
         if not self._active:
             raise RuntimeError("call reset() before get_state()")
         state = self._batch.state[0]
-        return {"x": state[:5].copy(), "delay_buffer": state[5:].copy(), "step": self._k}
+        return {"x": state[:N_FULL].copy(), "delay_buffer": state[N_FULL:].copy(), "step": self._k}
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         """Restore a state from :meth:`get_state` (same episode: the road is kept)."""
@@ -265,14 +273,14 @@ class SuspensionEnv(gym.Env):
         reject_unknown("state key", state, ("x", "delay_buffer", "step"))
         row, counters = self._batch.state[0], self._batch.counters[0]
         x = np.asarray(state["x"], dtype=float)
-        if x.shape != (5,) or not np.all(np.isfinite(x)):
-            raise ValueError("state['x'] must be finite with shape (5,)")
+        if x.shape != (N_FULL,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"state['x'] must be finite with shape ({N_FULL},)")
         buf = np.asarray(state["delay_buffer"], dtype=float)
-        if buf.shape != row[5:].shape:
-            raise ValueError(f"state['delay_buffer'] must have shape {row[5:].shape}")
+        if buf.shape != row[N_FULL:].shape:
+            raise ValueError(f"state['delay_buffer'] must have shape {row[N_FULL:].shape}")
         step = int(state["step"])
         check_range("state['step']", step, 0, int(counters[1]) - 1)
-        row[:5], row[5:], counters[0] = x, buf, step
+        row[:N_FULL], row[N_FULL:], counters[0] = x, buf, step
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

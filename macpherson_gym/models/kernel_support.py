@@ -31,10 +31,10 @@ __all__ = [
     "past_limits",
     "semi_active_force",
     "semi_active_rows",
-    "write_row",
     "G",
     "KERNEL_FILES",
     "COMMON_PARAMS",
+    "LINEAR_OUTPUTS",
     "OUTPUTS",
 ]
 
@@ -57,12 +57,15 @@ COMMON_PARAMS = (
     "kt",  # [N/m]
     "ct",  # [N s/m]
 )
-P_TRAVEL_LIMIT, P_STATIC_LOAD, P_STATIC_DEFLECTION, P_BUMP_STIFFNESS, P_MS, P_MU, P_KT, P_CT = (
-    range(8)
-)
+P_TRAVEL_LIMIT = COMMON_PARAMS.index("travel_limit_m")
+P_STATIC_LOAD = COMMON_PARAMS.index("static_tyre_load_n")
+P_STATIC_DEFLECTION = COMMON_PARAMS.index("static_tyre_deflection_m")
+P_BUMP_STIFFNESS = COMMON_PARAMS.index("bump_stop_stiffness")
+P_MS, P_MU = COMMON_PARAMS.index("ms"), COMMON_PARAMS.index("mu")
+P_KT, P_CT = COMMON_PARAMS.index("kt"), COMMON_PARAMS.index("ct")
 
-#: Layout of the kernels' output rows: the models' ``OUTPUT_NAMES`` first, then the extras.
-OUTPUTS = (
+#: Outputs every model linearises: the rows of ``C`` and ``D`` of the models' ``linearize``.
+LINEAR_OUTPUTS = (
     "body_disp_m",  # body displacement from the static equilibrium, z up
     "body_vel_mps",  # body vertical velocity
     "body_acc_mps2",  # body inertial vertical acceleration (gravity excluded)
@@ -74,6 +77,9 @@ OUTPUTS = (
     "dynamic_tyre_load_n",  # kt x tyre_deflection_m (the spring part)
     "camber_deg",  # camber change, SAE sign (0 for the quarter car)
     "track_change_m",  # lateral contact-point displacement, outboard (0 for the quarter car)
+)
+#: Layout of the kernels' output rows: :data:`LINEAR_OUTPUTS` first, then the nonlinear extras.
+OUTPUTS = LINEAR_OUTPUTS + (
     "tyre_force_n",  # total vertical tyre force (unilateral)
     "bump_stop_force_n",  # bump-stop force
     "bump_stop_penetration_m",  # travel past the limits, signed
@@ -82,11 +88,25 @@ OUTPUTS = (
     "actuator_force_n",  # force acting on the car (after the semi-active rule) [N]
     "strut_rate_mps",  # strut extension rate
 )
-N_LINEAR_OUTPUTS = 11  # the first entries, rows of the linearisations' C and D
-(O_BODY_DISP, O_BODY_VEL, O_BODY_ACC, O_WHEEL_DISP, O_WHEEL_VEL, O_TRAVEL, O_TRAVEL_RATE,
- O_TYRE_DEFLECTION, O_DYNAMIC_LOAD, O_CAMBER, O_TRACK, O_TYRE_FORCE, O_BUMP_FORCE,
- O_BUMP_PENETRATION, O_LATERAL_FORCE, O_STRUT_CHANGE, O_ACTUATOR_FORCE, O_STRUT_RATE,
- ) = range(len(OUTPUTS))  # fmt: skip
+N_LINEAR_OUTPUTS = len(LINEAR_OUTPUTS)
+O_BODY_DISP = OUTPUTS.index("body_disp_m")
+O_BODY_VEL = OUTPUTS.index("body_vel_mps")
+O_BODY_ACC = OUTPUTS.index("body_acc_mps2")
+O_WHEEL_DISP = OUTPUTS.index("wheel_disp_m")
+O_WHEEL_VEL = OUTPUTS.index("wheel_vel_mps")
+O_TRAVEL = OUTPUTS.index("suspension_travel_m")
+O_TRAVEL_RATE = OUTPUTS.index("travel_rate_mps")
+O_TYRE_DEFLECTION = OUTPUTS.index("tyre_deflection_m")
+O_DYNAMIC_LOAD = OUTPUTS.index("dynamic_tyre_load_n")
+O_CAMBER = OUTPUTS.index("camber_deg")
+O_TRACK = OUTPUTS.index("track_change_m")
+O_TYRE_FORCE = OUTPUTS.index("tyre_force_n")
+O_BUMP_FORCE = OUTPUTS.index("bump_stop_force_n")
+O_BUMP_PENETRATION = OUTPUTS.index("bump_stop_penetration_m")
+O_LATERAL_FORCE = OUTPUTS.index("lateral_tyre_force_n")
+O_STRUT_CHANGE = OUTPUTS.index("strut_length_change_m")
+O_ACTUATOR_FORCE = OUTPUTS.index("actuator_force_n")
+O_STRUT_RATE = OUTPUTS.index("strut_rate_mps")
 
 
 def jit(function=None, *, inline: bool = False):
@@ -133,13 +153,6 @@ def semi_active_rows(force_n, strut_rate_mps, out):
     """:func:`semi_active_force` over 1-D arrays, into ``out``."""
     for i in range(force_n.shape[0]):
         out[i] = semi_active_force(force_n[i], strut_rate_mps[i])
-
-
-@jit
-def write_row(out, row, start, values):
-    """Write a tuple of floats into ``out[row, start:]`` (2-D indexing: no array view made)."""
-    for j, value in enumerate(values):
-        out[row, start + j] = value
 
 
 def guard_cache() -> bool:

@@ -54,13 +54,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernel_support import O_STRUT_RATE, OUTPUTS, G  # noqa: F401 (G re-exported)
+from . import mcpherson_kernel
+from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G  # noqa: F401 (G re-exported)
 from .linear import modes_from_state_matrix
 from .mcpherson_kinematics import arm_angle_from_travel, linkage_pose
 from .mcpherson_linear import linearize
 from .mcpherson_params import PRESETS, McPhersonParams, preset
-from .model_kernel import MCPHERSON, evaluate_rows
-from .quarter_car import OUTPUT_NAMES
+from .model_kernel import MCPHERSON, ROW_OUTPUTS, ROW_VALID, evaluate_rows
 
 __all__ = [
     "McPhersonParams",
@@ -80,7 +80,9 @@ __all__ = [
 ]
 
 MODEL_ID = MCPHERSON  # selects this model in the compiled kernels
-STATE_NAMES = ("z_s", "theta", "v_s", "omega")
+STATE_NAMES = mcpherson_kernel.STATE
+#: Rows of ``C`` and ``D`` from :func:`linearize` (and keys of :func:`outputs`).
+OUTPUT_NAMES = LINEAR_OUTPUTS
 #: Direction in position coordinates of a rigid vertical shift of the whole car.
 VERTICAL_SHIFT = np.array([1.0, 0.0])
 #: Keys of :func:`outputs`.
@@ -115,12 +117,13 @@ def derivatives(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams
     -------
     ndarray, shape (..., 4)
     """
-    return np.ascontiguousarray(_rows(state, force_n, road_z_m, road_zdot_mps, params)[..., :4])
+    rows = _rows(state, force_n, road_z_m, road_zdot_mps, params)
+    return np.ascontiguousarray(rows[..., :ROW_OUTPUTS])
 
 
 def strut_rate(state, params: McPhersonParams):
     """Rate of strut extension [m/s], shape (...)."""
-    return _rows(state, 0.0, 0.0, 0.0, params)[..., 4 + O_STRUT_RATE]
+    return _rows(state, 0.0, 0.0, 0.0, params)[..., ROW_OUTPUTS + O_STRUT_RATE]
 
 
 def outputs(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams) -> dict:
@@ -132,12 +135,12 @@ def outputs(state, force_n, road_z_m, road_zdot_mps, params: McPhersonParams) ->
     ``strut_length_change_m`` (positive in extension). Arguments as for :func:`derivatives`.
     """
     rows = _rows(state, force_n, road_z_m, road_zdot_mps, params)
-    return {key: rows[..., 4 + OUTPUTS.index(key)] for key in OUTPUT_KEYS}
+    return {key: rows[..., ROW_OUTPUTS + OUTPUTS.index(key)] for key in OUTPUT_KEYS}
 
 
 def valid_state(state, params: McPhersonParams):
     """True where the arm angle lies inside the linkage's valid (unfolded) range, shape (...)."""
-    return _rows(state, 0.0, 0.0, 0.0, params)[..., -1] > 0.5
+    return _rows(state, 0.0, 0.0, 0.0, params)[..., ROW_VALID] > 0.5
 
 
 def equilibrium(params: McPhersonParams | None = None) -> np.ndarray:

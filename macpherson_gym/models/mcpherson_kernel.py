@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from . import kernel_support as ks
 from .kernel_support import (
     COMMON_PARAMS,
     P_BUMP_STIFFNESS,
@@ -26,28 +27,66 @@ from .kernel_support import (
     relu,
     semi_active_force,
     stack_params,
-    write_row,
 )
 
-__all__ = ["LINKAGE", "PARAMS", "POSE", "pack", "pose", "evaluate", "outputs", "valid"]
+__all__ = ["STATE", "LINKAGE", "PARAMS", "POSE", "pack", "pose", "evaluate", "outputs", "valid"]
 
+#: The state, in the order of the kernels' arguments [m, rad, m/s, rad/s].
+STATE = ("z_s", "theta", "v_s", "omega")
 #: Fields of ``mcpherson_kinematics.Linkage`` in the order :func:`pose` reads them.
-LINKAGE = ("q_y", "q_z", "m_y", "m_z", "arm_length", "arm_angle0", "axis0_y", "axis0_z",
-           "axis_length0", "c_off_y", "c_off_z", "t_off_y", "t_off_z")  # fmt: skip
-#: Entries of the rows of ``model_kernel.pose_rows`` (``LinkagePose`` flattened); :func:`pose`
-#: returns the same with ``(cos phi, sin phi)`` in place of ``phi``.
-POSE = ("phi", "dphi", "ddphi", "strut", "dstrut", "ddstrut",
-        "c_y", "c_z", "c_dy", "c_dz", "c_ddy", "c_ddz",
-        "t_y", "t_z", "t_dy", "t_dz", "t_ddy", "t_ddz")  # fmt: skip
+LINKAGE = (
+    "q_y",
+    "q_z",
+    "m_y",
+    "m_z",
+    "arm_length",
+    "arm_angle0",
+    "axis0_y",
+    "axis0_z",
+    "axis_length0",
+    "c_off_y",
+    "c_off_z",
+    "t_off_y",
+    "t_off_z",
+)
+L_Q_Y, L_Q_Z = LINKAGE.index("q_y"), LINKAGE.index("q_z")
+L_M_Y, L_M_Z = LINKAGE.index("m_y"), LINKAGE.index("m_z")
+L_ARM, L_ARM_ANGLE0 = LINKAGE.index("arm_length"), LINKAGE.index("arm_angle0")
+L_AXIS0_Y, L_AXIS0_Z = LINKAGE.index("axis0_y"), LINKAGE.index("axis0_z")
+L_AXIS_LENGTH0 = LINKAGE.index("axis_length0")
+L_C_OFF_Y, L_C_OFF_Z = LINKAGE.index("c_off_y"), LINKAGE.index("c_off_z")
+L_T_OFF_Y, L_T_OFF_Z = LINKAGE.index("t_off_y"), LINKAGE.index("t_off_z")
+_MOTION = ("y", "z", "dy", "dz", "ddy", "ddz")  # of a point: position and its theta derivatives
+#: Entries of the rows of ``model_kernel.pose_rows`` (``LinkagePose`` flattened).
+POSE = (
+    ("phi", "dphi", "ddphi", "strut", "dstrut", "ddstrut")
+    + tuple(f"c_{m}" for m in _MOTION)
+    + tuple(f"t_{m}" for m in _MOTION)
+)
+#: Entries of the tuple :func:`pose` returns: :data:`POSE` with ``(cos phi, sin phi)`` for phi.
+POSE_TUPLE = ("cos_phi", "sin_phi") + POSE[1:]
+X_COS_PHI, X_SIN_PHI = POSE_TUPLE.index("cos_phi"), POSE_TUPLE.index("sin_phi")
+X_DPHI, X_DDPHI = POSE_TUPLE.index("dphi"), POSE_TUPLE.index("ddphi")
+X_STRUT, X_DSTRUT = POSE_TUPLE.index("strut"), POSE_TUPLE.index("dstrut")
+X_C_Z, X_C_DY, X_C_DZ = POSE_TUPLE.index("c_z"), POSE_TUPLE.index("c_dy"), POSE_TUPLE.index("c_dz")
+X_C_DDY, X_C_DDZ = POSE_TUPLE.index("c_ddy"), POSE_TUPLE.index("c_ddz")
+X_T_Y, X_T_Z = POSE_TUPLE.index("t_y"), POSE_TUPLE.index("t_z")
+X_T_DY, X_T_DZ = POSE_TUPLE.index("t_dy"), POSE_TUPLE.index("t_dz")
 #: Packed parameter vector: common header, dynamics, design pose, valid arm-angle range, linkage.
-PARAMS = COMMON_PARAMS + (
-    "Iu", "ks", "cs", "kl", "cl", "strut_preload_n",
-    "design_centre_z", "design_contact_y", "design_contact_z", "design_strut",
-    "arm_angle_low", "arm_angle_high",
-) + LINKAGE  # fmt: skip
-(P_IU, P_KS, P_CS, P_KL, P_CL, P_PRELOAD, P_C0Z, P_T0Y, P_T0Z, P_S0, P_LOW, P_HIGH,
- ) = range(len(COMMON_PARAMS), len(COMMON_PARAMS) + 12)  # fmt: skip
-P_LINKAGE = len(PARAMS) - len(LINKAGE)
+PARAMS = (
+    COMMON_PARAMS
+    + ("Iu", "ks", "cs", "kl", "cl", "strut_preload_n")
+    + ("design_centre_z", "design_contact_y", "design_contact_z", "design_strut")
+    + ("arm_angle_low", "arm_angle_high")
+    + LINKAGE
+)
+P_IU, P_KS, P_CS = PARAMS.index("Iu"), PARAMS.index("ks"), PARAMS.index("cs")
+P_KL, P_CL, P_PRELOAD = PARAMS.index("kl"), PARAMS.index("cl"), PARAMS.index("strut_preload_n")
+P_C0Z, P_S0 = PARAMS.index("design_centre_z"), PARAMS.index("design_strut")
+P_T0Y, P_T0Z = PARAMS.index("design_contact_y"), PARAMS.index("design_contact_z")
+P_LOW, P_HIGH = PARAMS.index("arm_angle_low"), PARAMS.index("arm_angle_high")
+P_LINKAGE = PARAMS.index(LINKAGE[0])  # the linkage constants are the tail of the vector
+assert PARAMS[P_LINKAGE:] == LINKAGE
 
 
 def pack(params) -> np.ndarray:
@@ -92,17 +131,18 @@ def pose(theta, lk):
     derivatives, then wheel centre C and contact point T (y, z, dy, dz, ddy, ddz) in the chassis
     frame [m, m/rad, m/rad^2]. (phi itself, an ``atan2``, only where an output needs it.)
     """
-    angle = lk[5] + theta
-    arm_y = lk[4] * math.cos(angle)
-    arm_z = lk[4] * math.sin(angle)
-    p_y, p_z = lk[0] + arm_y, lk[1] + arm_z
+    angle = lk[L_ARM_ANGLE0] + theta
+    arm_y = lk[L_ARM] * math.cos(angle)
+    arm_z = lk[L_ARM] * math.sin(angle)
+    p_y, p_z = lk[L_Q_Y] + arm_y, lk[L_Q_Z] + arm_z
     dp_y, dp_z = -arm_z, arm_y
     ddp_y, ddp_z = -arm_y, -arm_z
-    d_y, d_z = p_y - lk[2], p_z - lk[3]
+    d_y, d_z = p_y - lk[L_M_Y], p_z - lk[L_M_Z]
     r2 = d_y * d_y + d_z * d_z
     r = math.sqrt(r2)
-    cos_phi = (lk[6] * d_y + lk[7] * d_z) / r
-    sin_phi = (lk[6] * d_z - lk[7] * d_y) / r
+    e_y, e_z = lk[L_AXIS0_Y], lk[L_AXIS0_Z]
+    cos_phi = (e_y * d_y + e_z * d_z) / r
+    sin_phi = (e_y * d_z - e_z * d_y) / r
     d_dot_dp = d_y * dp_y + d_z * dp_z
     d_cross_dp = d_y * dp_z - d_z * dp_y
     d_cross_ddp = d_y * ddp_z - d_z * ddp_y
@@ -110,9 +150,10 @@ def pose(theta, lk):
     ddphi = d_cross_ddp / r2 - 2.0 * d_cross_dp * d_dot_dp / (r2 * r2)
     dstrut = d_dot_dp / r
     ddstrut = (dp_y * dp_y + dp_z * dp_z + d_y * ddp_y + d_z * ddp_z - dstrut * dstrut) / r
-    c = _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, lk[9], lk[10])
-    t = _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, lk[11], lk[12])
-    return (cos_phi, sin_phi, dphi, ddphi, r - lk[8], dstrut, ddstrut) + c + t
+    off = (lk[L_C_OFF_Y], lk[L_C_OFF_Z], lk[L_T_OFF_Y], lk[L_T_OFF_Z])
+    c = _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, off[0], off[1])
+    t = _body_point(p_y, p_z, dp_y, dp_z, cos_phi, sin_phi, dphi, ddphi, off[2], off[3])
+    return (cos_phi, sin_phi, dphi, ddphi, r - lk[L_AXIS_LENGTH0], dstrut, ddstrut) + c + t
 
 
 @jit(inline=True)
@@ -140,11 +181,11 @@ def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdo
         the :func:`pose` tuple].
     """
     ps = pose(theta, p[P_LINKAGE:])
-    dphi, ddphi, strut_change, dstrut = ps[2], ps[3], ps[4], ps[5]
-    c_dy, c_dz, c_ddy, c_ddz = ps[9], ps[10], ps[11], ps[12]
-    t_y, t_z, t_dy, t_dz = ps[13], ps[14], ps[15], ps[16]
+    dphi, ddphi, strut_change, dstrut = ps[X_DPHI], ps[X_DDPHI], ps[X_STRUT], ps[X_DSTRUT]
+    c_dy, c_dz, c_ddy, c_ddz = ps[X_C_DY], ps[X_C_DZ], ps[X_C_DDY], ps[X_C_DDZ]
+    t_y, t_z, t_dy, t_dz = ps[X_T_Y], ps[X_T_Z], ps[X_T_DY], ps[X_T_DZ]
     ms, mu, iu = p[P_MS], p[P_MU], p[P_IU]
-    travel = ps[8] - p[P_C0Z]
+    travel = ps[X_C_Z] - p[P_C0Z]
     travel_rate = c_dz * omega
     s_rate = dstrut * omega
     applied = semi_active_force(force_n, s_rate) if semi_active else force_n
@@ -168,24 +209,50 @@ def evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdo
     det = m11 * m22 - m12 * m12
     acc_s = (m22 * rhs_s - m12 * rhs_theta) / det
     acc_theta = (m11 * rhs_theta - m12 * rhs_s) / det
-    return (acc_s, acc_theta, applied, s_rate, travel, travel_rate, penetration, tyre, lateral,
-            bump_over, bump_stop, ps)  # fmt: skip
+    return (
+        acc_s,
+        acc_theta,
+        applied,
+        s_rate,
+        travel,
+        travel_rate,
+        penetration,
+        tyre,
+        lateral,
+        bump_over,
+        bump_stop,
+        ps,
+    )
 
 
 @jit(inline=True)
-def outputs(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps, out, row,
-            start):  # fmt: skip
+def outputs(
+    p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps, out, row, start
+):
     """Write the output row (layout ``kernel_support.OUTPUTS``) into ``out[row, start:]``."""
     acc_s, _, applied, s_rate, travel, travel_rate, penetration, tyre, lateral, over, bump, ps = (
         evaluate(p, z_s, theta, v_s, omega, force_n, semi_active, road_z_m, road_zdot_mps)
     )
     tyre_deflection = penetration - p[P_STATIC_DEFLECTION]
-    values = (
-        z_s, v_s, acc_s, z_s + travel, v_s + travel_rate, travel, travel_rate, tyre_deflection,
-        p[P_KT] * tyre_deflection, 0.0 - math.atan2(ps[1], ps[0]) * (180.0 / math.pi),
-        ps[13] - p[P_T0Y], tyre, bump, over, lateral, ps[4] - p[P_S0], applied, s_rate,
-    )  # fmt: skip
-    write_row(out, row, start, values)
+    phi = math.atan2(ps[X_SIN_PHI], ps[X_COS_PHI])
+    out[row, start + ks.O_BODY_DISP] = z_s
+    out[row, start + ks.O_BODY_VEL] = v_s
+    out[row, start + ks.O_BODY_ACC] = acc_s
+    out[row, start + ks.O_WHEEL_DISP] = z_s + travel
+    out[row, start + ks.O_WHEEL_VEL] = v_s + travel_rate
+    out[row, start + ks.O_TRAVEL] = travel
+    out[row, start + ks.O_TRAVEL_RATE] = travel_rate
+    out[row, start + ks.O_TYRE_DEFLECTION] = tyre_deflection
+    out[row, start + ks.O_DYNAMIC_LOAD] = p[P_KT] * tyre_deflection
+    out[row, start + ks.O_CAMBER] = 0.0 - phi * (180.0 / math.pi)
+    out[row, start + ks.O_TRACK] = ps[X_T_Y] - p[P_T0Y]
+    out[row, start + ks.O_TYRE_FORCE] = tyre
+    out[row, start + ks.O_BUMP_FORCE] = bump
+    out[row, start + ks.O_BUMP_PENETRATION] = over
+    out[row, start + ks.O_LATERAL_FORCE] = lateral
+    out[row, start + ks.O_STRUT_CHANGE] = ps[X_STRUT] - p[P_S0]
+    out[row, start + ks.O_ACTUATOR_FORCE] = applied
+    out[row, start + ks.O_STRUT_RATE] = s_rate
 
 
 @jit(inline=True)

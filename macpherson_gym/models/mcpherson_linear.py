@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kernel_support import LINEAR_OUTPUTS as OUTPUT_NAMES
+from .kernel_support import G
 from .mcpherson_params import PRESETS, McPhersonParams
-from .quarter_car import OUTPUT_NAMES, G
 
 __all__ = ["linearize", "second_order_matrices"]
 

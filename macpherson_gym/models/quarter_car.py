@@ -35,9 +35,9 @@ import numpy as np
 
 from .._validation import check_range
 from . import quarter_car_kernel
-from .kernel_support import N_LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G
+from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G
 from .linear import modes_from_state_matrix
-from .model_kernel import QUARTER_CAR, evaluate_rows
+from .model_kernel import QUARTER_CAR, ROW_OUTPUTS, evaluate_rows
 
 __all__ = [
     "QuarterCarParams",
@@ -56,11 +56,11 @@ __all__ = [
 ]
 
 MODEL_ID = QUARTER_CAR  # selects this model in the compiled kernels
-STATE_NAMES = ("z_s", "z_u", "v_s", "v_u")
+STATE_NAMES = quarter_car_kernel.STATE
 #: Direction in position coordinates of a rigid vertical shift of the whole car.
 VERTICAL_SHIFT = np.array([1.0, 1.0])
 #: Rows of ``C`` and ``D`` from :func:`linearize` (and keys of :func:`outputs`).
-OUTPUT_NAMES = OUTPUTS[:N_LINEAR_OUTPUTS]
+OUTPUT_NAMES = LINEAR_OUTPUTS
 #: Keys of :func:`outputs`.
 OUTPUT_KEYS = OUTPUT_NAMES + ("tyre_force_n", "bump_stop_force_n", "bump_stop_penetration_m")
 
@@ -142,12 +142,13 @@ def derivatives(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParam
     ndarray, shape (..., 4)
     """
     rows = evaluate_rows(QUARTER_CAR, params.packed, state, force_n, road_z_m, road_zdot_mps)
-    return np.ascontiguousarray(rows[..., :4])
+    return np.ascontiguousarray(rows[..., :ROW_OUTPUTS])
 
 
 def strut_rate(state, params: QuarterCarParams):
     """Rate of strut extension [m/s] (the negative of the travel rate), shape (...)."""
-    return evaluate_rows(QUARTER_CAR, params.packed, state, 0.0, 0.0, 0.0)[..., 4 + O_STRUT_RATE]
+    rows = evaluate_rows(QUARTER_CAR, params.packed, state, 0.0, 0.0, 0.0)
+    return rows[..., ROW_OUTPUTS + O_STRUT_RATE]
 
 
 def outputs(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParams) -> dict:
@@ -157,7 +158,7 @@ def outputs(state, force_n, road_z_m, road_zdot_mps, params: QuarterCarParams) -
     ``bump_stop_force_n`` and ``bump_stop_penetration_m`` (past the travel limit, signed).
     """
     rows = evaluate_rows(QUARTER_CAR, params.packed, state, force_n, road_z_m, road_zdot_mps)
-    return {key: rows[..., 4 + OUTPUTS.index(key)] for key in OUTPUT_KEYS}
+    return {key: rows[..., ROW_OUTPUTS + OUTPUTS.index(key)] for key in OUTPUT_KEYS}
 
 
 def valid_state(state, params: QuarterCarParams):

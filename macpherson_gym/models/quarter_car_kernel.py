@@ -12,11 +12,13 @@ import numpy as np
 from . import kernel_support as ks
 from .kernel_support import G, jit
 
-__all__ = ["PARAMS", "pack", "evaluate", "outputs"]
+__all__ = ["STATE", "PARAMS", "pack", "evaluate", "outputs"]
 
+#: The state, in the order of the kernels' arguments [m, m, m/s, m/s].
+STATE = ("z_s", "z_u", "v_s", "v_u")
 #: Entries of the packed parameter vector (units as in ``QuarterCarParams``).
 PARAMS = ks.COMMON_PARAMS + ("ks", "cs")
-P_KS, P_CS = len(ks.COMMON_PARAMS), len(ks.COMMON_PARAMS) + 1
+P_KS, P_CS = PARAMS.index("ks"), PARAMS.index("cs")
 
 
 def pack(params) -> np.ndarray:
@@ -63,8 +65,21 @@ def outputs(p, z_s, z_u, v_s, v_u, force_n, semi_active, road_z_m, road_zdot_mps
         p, z_s, z_u, v_s, v_u, force_n, semi_active, road_z_m, road_zdot_mps
     )
     tyre_deflection = road_z_m - z_u
-    values = (
-        z_s, v_s, acc_s, z_u, v_u, travel, travel_rate, tyre_deflection,
-        p[ks.P_KT] * tyre_deflection, 0.0, 0.0, tyre, bump_stop, over, 0.0, 0.0, applied, v_s - v_u,
-    )  # fmt: skip
-    ks.write_row(out, row, start, values)
+    out[row, start + ks.O_BODY_DISP] = z_s
+    out[row, start + ks.O_BODY_VEL] = v_s
+    out[row, start + ks.O_BODY_ACC] = acc_s
+    out[row, start + ks.O_WHEEL_DISP] = z_u
+    out[row, start + ks.O_WHEEL_VEL] = v_u
+    out[row, start + ks.O_TRAVEL] = travel
+    out[row, start + ks.O_TRAVEL_RATE] = travel_rate
+    out[row, start + ks.O_TYRE_DEFLECTION] = tyre_deflection
+    out[row, start + ks.O_DYNAMIC_LOAD] = p[ks.P_KT] * tyre_deflection
+    out[row, start + ks.O_CAMBER] = 0.0
+    out[row, start + ks.O_TRACK] = 0.0
+    out[row, start + ks.O_TYRE_FORCE] = tyre
+    out[row, start + ks.O_BUMP_FORCE] = bump_stop
+    out[row, start + ks.O_BUMP_PENETRATION] = over
+    out[row, start + ks.O_LATERAL_FORCE] = 0.0
+    out[row, start + ks.O_STRUT_CHANGE] = 0.0
+    out[row, start + ks.O_ACTUATOR_FORCE] = applied
+    out[row, start + ks.O_STRUT_RATE] = v_s - v_u

@@ -12,6 +12,9 @@ import numpy as np  # noqa: E402
 
 from benchmarks.compare_report import iso_mean  # noqa: E402
 
+#: no "Software: Matplotlib version ..." text chunk, so the bytes do not change with the version
+PNG_METADATA = {"Software": None}
+
 
 def pareto_figure(summaries: dict[str, list[dict]], frontier: dict[str, list[dict]],
                   path: pathlib.Path) -> None:  # fmt: skip
@@ -41,7 +44,7 @@ def pareto_figure(summaries: dict[str, list[dict]], frontier: dict[str, list[dic
         ax.legend(fontsize=7, loc="best")
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, metadata=PNG_METADATA)
     plt.close(fig)
 
 
@@ -63,5 +66,5 @@ def bump_figure(histories: dict[str, dict[str, dict[str, np.ndarray]]], path: pa
         axes[-1][col].set_xlabel("time [s]")
     axes[0][0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata=PNG_METADATA)
     plt.close(fig)

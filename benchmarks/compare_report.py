@@ -16,6 +16,11 @@ from macpherson_gym.scoring import suite_summary
 KEYS = ("cost", "acc_wk_rms", "acc_rms", "vdv", "tyre_load_ratio_rms", "travel_rms_m",
         "travel_peak_m", "camber_rms_deg", "force_rms_n", "power_mean_abs_w")  # fmt: skip
 ISO_KEYS = ("acc_wk_rms", "acc_rms", "tyre_load_ratio_rms", "travel_rms_m", "camber_rms_deg")
+#: Significant digits of every number in scenarios.csv (means, ratios and their 95 % interval
+#: half-widths alike): the rounding (at most 5e-7 relative) stays below 6 % of the narrowest
+#: interval in the suite (groundhook's ratios to passive, ~9e-6 relative) and the file does not
+#: carry the last bits of the floats.
+CSV_DIGITS = 6
 
 
 def iso_mean(rows: list[dict], controller: str, key: str) -> float:
@@ -70,13 +75,23 @@ def scenario_table(rows: list[dict], scenario: str) -> list[str]:
     return lines
 
 
+def _cell(value: Any) -> str:
+    """A CSV cell: floats with :data:`CSV_DIGITS` significant digits (``nan`` as such)."""
+    if isinstance(value, (float, np.floating)):
+        return format(float(value), f".{CSV_DIGITS}g")
+    return str(value)
+
+
 def write_csv(path: pathlib.Path, rows: list[dict[str, Any]]) -> None:
-    keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("env", "controller",
-                                                                         "scenario"), k))
+    """``rows`` as CSV: the union of their keys (env, controller, scenario first, then sorted);
+    a key a row lacks is an empty cell."""
+    keys = sorted(
+        {k for r in rows for k in r}, key=lambda k: (k not in ("env", "controller", "scenario"), k)
+    )
     with path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+        w = csv.writer(f)
+        w.writerow(keys)
+        w.writerows([[_cell(r[k]) if k in r else "" for k in keys] for r in rows])
 
 
 def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) -> str:
@@ -85,8 +100,12 @@ def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) 
 
     out: pathlib.Path = args.out
     out.mkdir(parents=True, exist_ok=True)
+    partial = getattr(args, "partial", [])
+    kind = ", quick" if args.quick else ", partial" if partial else ""
     text = [f"## Controller comparison ({SUITE_VERSION}, {args.seeds} road seeds per ISO "
-            f"scenario{', quick' if args.quick else ''})", ""]  # fmt: skip
+            f"scenario{kind})", ""]  # fmt: skip
+    if partial:
+        text += [f"A partial run ({', '.join(partial)}), not the committed `results/compare/`.", ""]
     all_rows = []
     summaries = {}
     for env_id, res in results.items():
@@ -102,7 +121,10 @@ def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) 
     pareto_figure(summaries, getattr(args, "frontier", {}), out / "pareto.png")
     if getattr(args, "histories", None):
         bump_figure(args.histories, out / "bump.png")
-    text.append("Figures: `results/compare/pareto.png`, `results/compare/bump.png`; all "
-                "scenarios with intervals: `results/compare/scenarios.csv`.")
+    where = out.as_posix()
+    text.append(
+        f"Figures: `{where}/pareto.png`, `{where}/bump.png`; all scenarios with "
+        f"intervals: `{where}/scenarios.csv` ({CSV_DIGITS} significant digits)."
+    )
     (out / "summary.md").write_text("\n".join(text) + "\n")
     return "\n".join(text)

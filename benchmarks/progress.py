@@ -14,12 +14,13 @@ class Progress:
         self.done, self.start = 0, time.perf_counter()
 
     def update(self, note: str = "", n: int = 1) -> None:
-        self.done += n
+        """Count ``n`` more units done; ``note`` says what was done last."""
+        before, self.done = self.done, self.done + n
         frac = min(1.0, self.done / self.total)
         tty = sys.stderr.isatty()
         step = max(1, self.total // 10)
-        if not tty and self.done % step and self.done != self.total:
-            return  # in logs: a line every 10 %
+        if not tty and self.done // step == before // step and self.done < self.total:
+            return  # in logs: a line each time a 10 % mark is passed, and at the end
         elapsed = time.perf_counter() - self.start
         eta = elapsed / frac - elapsed if frac > 0 else 0.0
         bar = "#" * int(frac * self.width)

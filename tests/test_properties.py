@@ -1,5 +1,7 @@
 """Property-based checks (hypothesis) of invariants that must hold for any input."""
 
+from types import SimpleNamespace
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -38,9 +40,12 @@ def test_reward_terms_are_non_negative_and_scale_with_weights(acc, load, camber,
                                                               pen):  # fmt: skip
     w = RewardWeights(comfort=1.0, handling=2.0, camber=0.5, travel=3.0, effort=0.1,
                       bump_stop=1.0)  # fmt: skip
-    terms = reward_terms(w, acc, load, camber, travel, action, pen, 5000.0, 0.1)
-    double = reward_terms(RewardWeights(**{k: 2 * v for k, v in w.as_dict().items()}), acc, load,
-                          camber, travel, action, pen, 5000.0, 0.1)  # fmt: skip
+    outputs = {"body_acc_mps2": acc, "dynamic_tyre_load_n": load, "camber_deg": camber,
+               "suspension_travel_m": travel, "bump_stop_penetration_m": pen}  # fmt: skip
+    params = SimpleNamespace(static_tyre_load_n=5000.0, travel_limit_m=0.1)
+    terms = reward_terms(w, outputs, action, params)
+    double_w = RewardWeights(**{k: 2 * v for k, v in w.as_dict().items()})
+    double = reward_terms(double_w, outputs, action, params)
     for name, value in terms.items():
         assert value >= 0.0
         assert double[name] == 2 * value or abs(double[name] - 2 * value) <= 1e-12 * value

@@ -14,7 +14,7 @@ import numpy as np
 from .. import sim, sim_kernel
 from .._validation import check_choice, reject_unknown
 from ..models.kernel_support import OUTPUTS
-from ..rewards import BUMP_STOP_SCALE_M, TERMS
+from ..rewards import TERMS
 from ..road_spec import road_from_spec
 from . import step_kernel
 from .checks import check_speed
@@ -45,7 +45,6 @@ def _config(env, columns: dict[str, int]) -> np.ndarray:
         "w_failure": w.failure,
         "failure_travel_factor": FAILURE_TRAVEL_FACTOR,
         "failure_acc_mps2": FAILURE_ACC_MPS2,
-        "bump_stop_scale_m": BUMP_STOP_SCALE_M,
         "preview_scale_m": PREVIEW_SCALE_M,
         **{f"col_{name}": column for name, column in columns.items()},
     }

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from ..actuator import ActuatorConfig
-from ..rewards import BUMP_STOP_SCALE_M, RewardWeights
+from ..rewards import ACTION, TERM_TABLE, RewardWeights
 from ..sim import Integrator
 
 __all__ = ["LinearModel", "build_linear_model", "zoh"]
@@ -56,7 +56,9 @@ class LinearModel:
     d_u u[k] + d_w w``, on the discrete state (the force after a step is a discrete state even
     for an ideal actuator, so ``d_u`` is zero but for the effort term). ``terms[name]`` is the
     same for each reward term's dimensionless quantity; the term is
-    ``weights.<name> * quantity**2`` (so :meth:`cost_matrices` gives the stage cost).
+    ``weights.<name> * quantity**2`` (so :meth:`cost_matrices` gives the stage cost), built from
+    ``rewards.TERM_TABLE`` (signal over scale, the scales from the nominal parameters; the
+    terms that are not linear, and camber on a model without it, are left out).
     ``c_obs`` maps ``x[k+1]`` to the observation (without preview and noise; ``d_obs`` is
     zero).
     """
@@ -153,32 +155,45 @@ def build_linear_model(
         k: row(out_rows[k][0], out_rows[k][1][0], out_rows[k][1][2]) for k in INVARIANT_OUTPUTS
     }
     outputs["actuator_force_n"] = row(np.zeros(nx), 1.0, 0.0)
-    static_load = float(np.mean(params.static_tyre_load_n))
-    terms = {
-        "comfort": outputs["body_acc_mps2"],
-        "handling": _scaled(outputs["dynamic_tyre_load_n"], 1.0 / static_load),
-        "camber": outputs["camber_deg"],
-        "travel": _scaled(
-            outputs["suspension_travel_m"], 1.0 / float(np.mean(params.travel_limit_m))
-        ),
-        "effort": (np.zeros(n), np.ones(1), np.asarray(0.0)),
-    }
-    if not has_camber:
-        del terms["camber"]
+    terms = {}  # each term's dimensionless quantity, from the reward's term table
+    for term in TERM_TABLE:
+        if not term.linear or (term.signal == "camber_deg" and not has_camber):
+            continue
+        signal = (np.zeros(n), np.ones(1), np.asarray(0.0))
+        if term.signal != ACTION:
+            signal = outputs[term.signal]
+        scale = term.scale
+        if isinstance(scale, str):
+            scale = float(np.mean(getattr(params, scale)))
+        terms[term.name] = _scaled(signal, 1.0 / scale)
     c_obs = np.array([outputs[name][0] / scale for name, scale in obs_channels])
     if actuator.delay_steps:
         c_obs = np.vstack([c_obs, np.eye(n)[nx + 1 :]])
     d_obs = np.zeros((c_obs.shape[0], 1))
-    notes = [f"bump stops (reward scale {BUMP_STOP_SCALE_M} m) and tyre lift-off are not linear"]
+    bump_scale = next(t.scale for t in TERM_TABLE if t.name == "bump_stop")
+    notes = [f"bump stops (reward scale {bump_scale} m) and tyre lift-off are not linear"]
     if actuator.mode == "semi_active":
         notes.append("semi-active mode is not linear: this is the model of the active actuator")
     if actuator.delay_steps:
         notes.append("the continuous model has no delay; the discrete one holds it exactly")
     return LinearModel(
-        state_names=cont_names, a=a, b=b, e=e, dt=integrator.dt, discrete_state_names=disc_names,
-        ad=ad, bd=bd, ed=ed, outputs=outputs, terms=terms, c_obs=c_obs, d_obs=d_obs,
-        weights=weights, force_limit_n=f_lim, notes=tuple(notes),
-    )  # fmt: skip
+        state_names=cont_names,
+        a=a,
+        b=b,
+        e=e,
+        dt=integrator.dt,
+        discrete_state_names=disc_names,
+        ad=ad,
+        bd=bd,
+        ed=ed,
+        outputs=outputs,
+        terms=terms,
+        c_obs=c_obs,
+        d_obs=d_obs,
+        weights=weights,
+        force_limit_n=f_lim,
+        notes=tuple(notes),
+    )
 
 
 def _with_delay(ad0, bd0, ed0, delay: int):
@@ -197,5 +212,6 @@ def _with_delay(ad0, bd0, ed0, delay: int):
     return ad, bd, ed
 
 
-def _scaled(row, s):
-    return row[0] * s, row[1] * s, row[2] * s
+def _scaled(row, s: float):
+    """``(c, d_u, d_w)`` times ``s`` (``d_w`` a 0-d array)."""
+    return row[0] * s, row[1] * s, np.asarray(row[2] * s)

@@ -67,7 +67,7 @@ class McPhersonEnv(SuspensionEnv):
 
     | Term        | Quantity squared                                    | Default weight |
     |-------------|-----------------------------------------------------|----------------|
-    | comfort     | chassis acceleration / (1 m/s^2)                    | 1.0            |
+    | comfort     | body acceleration / (1 m/s^2)                       | 1.0            |
     | handling    | dynamic tyre load / static tyre load                | 34.8           |
     | camber      | camber change / 1 deg                               | 0.607          |
     | travel      | suspension travel / travel limit                    | 7.95           |

@@ -63,7 +63,7 @@ class QuarterCarEnv(SuspensionEnv):
     |-------------|-----------------------------------------------------|----------------|
     | comfort     | body acceleration / (1 m/s^2)                       | 1.0            |
     | handling    | dynamic tyre load / static tyre load                | 40.0           |
-    | camber      | always 0: the quarter car has no camber             | 0.0            |
+    | camber      | camber change / 1 deg (always 0: no camber here)    | 0.0            |
     | travel      | suspension travel / travel limit                    | 14.0           |
     | effort      | action (force command / force limit)                | 0.896          |
     | bump_stop   | bump-stop penetration / 0.01 m                      | 0.896          |

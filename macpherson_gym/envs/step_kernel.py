@@ -36,18 +36,15 @@ import math
 import numba
 
 from ..models.kernel_support import (
+    COMMON_PARAMS,
     O_BODY_ACC,
-    O_BUMP_PENETRATION,
-    O_CAMBER,
-    O_DYNAMIC_LOAD,
     O_TRAVEL,
     OUTPUTS,
-    P_STATIC_LOAD,
     P_TRAVEL_LIMIT,
     jit,
 )
 from ..models.model_kernel import N_STATE, outputs, valid
-from ..rewards import TERMS
+from ..rewards import ACTION, TERM_TABLE, TERMS
 from ..sim_kernel import I_FORCE, N_FULL, load_state, rk4
 
 __all__ = [
@@ -83,8 +80,8 @@ CONFIG = (
     ("model", "h", "substeps", "time_constant_s", "force_limit_n", "semi_active", "delay_steps")
     + ("preview", "points_per_step", "n_channels")
     + tuple(f"w_{term}" for term in TERMS)
-    + ("w_failure", "failure_travel_factor", "failure_acc_mps2", "bump_stop_scale_m")
-    + ("preview_scale_m", "col_params", "col_action", "col_obs", "col_info")
+    + ("w_failure", "failure_travel_factor", "failure_acc_mps2", "preview_scale_m")
+    + ("col_params", "col_action", "col_obs", "col_info")
 )
 C_MODEL, C_H, C_SUBSTEPS = CONFIG.index("model"), CONFIG.index("h"), CONFIG.index("substeps")
 C_TAU, C_FORCE_LIMIT = CONFIG.index("time_constant_s"), CONFIG.index("force_limit_n")
@@ -97,7 +94,7 @@ C_TRAVEL_FACTOR, C_ACC_LIMIT = (
     CONFIG.index("failure_travel_factor"),
     CONFIG.index("failure_acc_mps2"),
 )
-C_BUMP_SCALE, C_PREVIEW_SCALE = CONFIG.index("bump_stop_scale_m"), CONFIG.index("preview_scale_m")
+C_PREVIEW_SCALE = CONFIG.index("preview_scale_m")
 C_PARAMS, C_ACTION = CONFIG.index("col_params"), CONFIG.index("col_action")
 C_OBS, C_INFO = CONFIG.index("col_obs"), CONFIG.index("col_info")
 N_CONFIG = len(CONFIG)  # the channels' scales and output indices follow
@@ -123,6 +120,14 @@ INFO_OFFSET = INFO.index(OUTPUTS[0])  # the output row starts here
 INFO_ROAD = INFO.index("road_height_m")
 N_INFO = len(INFO)
 _REST = (0.0,) * N_STATE  # the model state at the static equilibrium
+#: The reward terms of ``rewards.TERM_TABLE``, compiled in: each signal's column in the output
+#: row (-1: the action), its scale's index in the packed parameters (-1: the constant scale).
+N_TERMS = len(TERM_TABLE)
+_TERM_SIGNAL = tuple(-1 if t.signal == ACTION else OUTPUTS.index(t.signal) for t in TERM_TABLE)
+_TERM_PARAM = tuple(
+    COMMON_PARAMS.index(t.scale) if isinstance(t.scale, str) else -1 for t in TERM_TABLE
+)
+_TERM_SCALE = tuple(1.0 if isinstance(t.scale, str) else float(t.scale) for t in TERM_TABLE)
 
 
 @jit(inline=True)
@@ -155,24 +160,16 @@ def _failure(config, floats, i, out, travel_limit):
 
 @jit(inline=True)
 def _reward(config, p, action, floats, i):
-    """Write env ``i``'s negated weighted reward terms and their sum into its ``info``."""
+    """Write env ``i``'s negated weighted reward terms (``rewards.TERM_TABLE``) and their sum
+    into its ``info``."""
     info = int(config[C_INFO])
     out = info + INFO_OFFSET
-    acc, camber = floats[i, out + O_BODY_ACC], floats[i, out + O_CAMBER]
-    load_ratio = floats[i, out + O_DYNAMIC_LOAD] / p[P_STATIC_LOAD]
-    travel_ratio = floats[i, out + O_TRAVEL] / p[P_TRAVEL_LIMIT]
-    bump_ratio = floats[i, out + O_BUMP_PENETRATION] / config[C_BUMP_SCALE]
-    squares = (
-        acc * acc,
-        load_ratio * load_ratio,
-        camber * camber,
-        travel_ratio * travel_ratio,
-        action * action,
-        bump_ratio * bump_ratio,
-    )
     total = 0.0
-    for j, square in enumerate(squares):
-        term = -(config[C_W + j] * square)
+    for j in range(N_TERMS):
+        signal, param = _TERM_SIGNAL[j], _TERM_PARAM[j]
+        value = action if signal < 0 else floats[i, out + signal]
+        ratio = value / (p[param] if param >= 0 else _TERM_SCALE[j])
+        term = -(config[C_W + j] * (ratio * ratio))
         floats[i, info + INFO_TERMS + j] = term
         total = total + term
     floats[i, info + INFO_REWARD] = total

@@ -6,7 +6,9 @@ compiling it, and ``error_model="numpy"``, so a division by zero gives inf/nan a
 lives in a file whose name contains ``kernel``. numba invalidates a cached function only when
 *its own* file changes, not when a function it calls (and inlined) changes in another file; so
 at import :func:`guard_cache` hashes every kernel file and, when any of them changed since the
-caches were written, touches them all, which invalidates every cached kernel at once.
+caches were written, touches them all, which invalidates every cached kernel at once. The
+kernels also compile in constants from :data:`KERNEL_INPUTS` (the reward's term table), which
+are hashed with them.
 
 :func:`broadcast_rows` is the numpy side of the kernels' batch loops: it broadcasts the
 arguments of a numpy-API call (``derivatives(state, force, z, zd, params)`` and friends) to one
@@ -41,6 +43,9 @@ __all__ = [
 _PACKAGE = pathlib.Path(__file__).resolve().parents[1]
 #: Source files holding compiled code (the naming convention the cache guard relies on).
 KERNEL_FILES = tuple(sorted(_PACKAGE.rglob("*kernel*.py")))
+#: Other sources whose constants the kernels compile in (the reward's term table): a change to
+#: them invalidates the caches too.
+KERNEL_INPUTS = (_PACKAGE / "rewards.py",)
 _STAMP = _PACKAGE / "models" / "__pycache__" / "kernel_sources.sha1"
 
 
@@ -161,7 +166,7 @@ def guard_cache() -> bool:
     Best effort: on a read-only installation nothing is written and nothing can change.
     """
     digest = hashlib.sha1()
-    for path in KERNEL_FILES:
+    for path in KERNEL_FILES + KERNEL_INPUTS:
         digest.update(path.name.encode() + path.read_bytes())
     stamp = digest.hexdigest()
     try:

@@ -12,13 +12,13 @@ single env, the vector env, the LQR checks and the benchmarks all run the same c
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import ModuleType
 
 import numpy as np
 
 from . import sim_kernel
 from ._validation import check_range
 from .actuator import ActuatorConfig
+from .models.contract import SuspensionModel
 from .models.kernel_support import broadcast_rows
 
 __all__ = ["Integrator", "full_derivatives", "step", "road_grid_points"]
@@ -53,12 +53,12 @@ def road_grid_points(integrator: Integrator, n_steps: int, preview: int = 0) -> 
     return (n_steps + preview) * integrator.points_per_step + 1
 
 
-def full_derivatives(model: ModuleType, params, actuator: ActuatorConfig, x, command_n, z, zd):
+def full_derivatives(model: SuspensionModel, params, actuator: ActuatorConfig, x, command_n, z, zd):
     """Derivative of the full state ``[model state, actuator force]``, shape ``(..., n + 1)``.
 
     Parameters
     ----------
-    model : module
+    model : SuspensionModel
         ``macpherson_gym.models.quarter_car`` or ``macpherson_gym.models.mcpherson``.
     params : the model's parameter dataclass
     actuator : ActuatorConfig
@@ -89,7 +89,7 @@ def _check_full_state(x) -> None:
 
 
 def step(
-    model: ModuleType,
+    model: SuspensionModel,
     params,
     actuator: ActuatorConfig,
     integrator: Integrator,

@@ -8,12 +8,12 @@ ISO 8608 roads at constant speed, and the passive car is asymptotically stable i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from types import ModuleType
 
 import numpy as np
 from scipy.linalg import expm
 
 from ..actuator import ActuatorConfig
+from ..models.contract import SuspensionModel
 from ..rewards import ACTION, TERM_TABLE, RewardWeights
 from ..sim import Integrator
 
@@ -102,7 +102,7 @@ def zoh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
 
 
 def build_linear_model(
-    model: ModuleType,
+    model: SuspensionModel,
     params,
     actuator: ActuatorConfig,
     integrator: Integrator,

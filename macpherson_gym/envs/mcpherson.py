@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from types import ModuleType
 from typing import ClassVar
 
 from ..models import mcpherson
+from ..models.contract import SuspensionModel
 from ..rewards import RewardWeights
 from .suspension_env import SuspensionEnv
 
@@ -112,7 +112,7 @@ class McPhersonEnv(SuspensionEnv):
     - v0: initial release.
     """
 
-    model: ClassVar[ModuleType] = mcpherson
+    model: ClassVar[SuspensionModel] = mcpherson
     default_preset = "ride"
     default_weights = MCPHERSON_WEIGHTS
     has_camber = True

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from types import ModuleType
 from typing import ClassVar
 
 from ..models import quarter_car
+from ..models.contract import SuspensionModel
 from ..rewards import RewardWeights
 from .suspension_env import SuspensionEnv
 
@@ -129,7 +129,7 @@ class QuarterCarEnv(SuspensionEnv):
     - v0: initial release.
     """
 
-    model: ClassVar[ModuleType] = quarter_car
+    model: ClassVar[SuspensionModel] = quarter_car
     default_preset = "swift"
     default_weights = QUARTER_CAR_WEIGHTS
     has_camber = False

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import operator
 from collections.abc import Mapping
-from types import ModuleType
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import gymnasium as gym
@@ -20,6 +19,7 @@ import numpy as np
 from .. import sim
 from .._validation import check_choice, check_range, reject_unknown
 from ..actuator import make_actuator
+from ..models.contract import SuspensionModel
 from ..models.kernel_support import OUTPUTS
 from ..models.model_kernel import ROW_OUTPUTS, evaluate_rows
 from ..rewards import TERMS, RewardWeights, make_weights
@@ -74,7 +74,7 @@ class SuspensionEnv(gym.Env):
 
     _viewer: Viewer | None  # set by the first render() in "human" mode
     metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
-    model: ClassVar[ModuleType]
+    model: ClassVar[SuspensionModel]  # the model contract (models.contract)
     default_preset: ClassVar[str]
     default_weights: ClassVar[RewardWeights]
     has_camber: ClassVar[bool] = False

@@ -55,20 +55,27 @@ from __future__ import annotations
 import numpy as np
 
 from . import mcpherson_kernel
+from .contract import N_ACTUATORS
 from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G  # noqa: F401 (G re-exported)
 from .linear import modes_from_state_matrix
 from .mcpherson_kinematics import arm_angle_from_travel, linkage_pose
 from .mcpherson_linear import linearize
-from .mcpherson_params import PRESETS, McPhersonParams, preset
+from .mcpherson_params import PRESETS, McPhersonParams, preset  # noqa: F401 (the contract)
 from .model_kernel import MCPHERSON, ROW_OUTPUTS, ROW_VALID, evaluate_rows
 
+#: The contract's names (``contract.MODEL_API``; literal, so that mypy checks the module
+#: against ``contract.SuspensionModel``) and the parameter class.
 __all__ = [
     "McPhersonParams",
     "PRESETS",
     "preset",
+    "MODEL_ID",
     "STATE_NAMES",
+    "N_STATE",
+    "N_ACTUATORS",
     "VERTICAL_SHIFT",
     "OUTPUT_NAMES",
+    "OUTPUT_KEYS",
     "derivatives",
     "outputs",
     "strut_rate",
@@ -81,6 +88,7 @@ __all__ = [
 
 MODEL_ID = MCPHERSON  # selects this model in the compiled kernels
 STATE_NAMES = mcpherson_kernel.STATE
+N_STATE = len(STATE_NAMES)
 #: Rows of ``C`` and ``D`` from :func:`linearize` (and keys of :func:`outputs`).
 OUTPUT_NAMES = LINEAR_OUTPUTS
 #: Direction in position coordinates of a rigid vertical shift of the whole car.

@@ -51,9 +51,9 @@ from typing import NamedTuple
 import numpy as np
 
 from . import mcpherson
+from .kernel_support import G
 from .mcpherson_kinematics import STRUT_LOWER_POINT_FRACTION, linkage_pose
 from .mcpherson_params import McPhersonParams
-from .quarter_car import G
 
 __all__ = ["LOAD_NAMES", "component_loads", "free_body_residual_n"]
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._validation import check_range, reject_unknown
 from . import mcpherson_kernel
+from .kernel_support import G
 from .mcpherson_kinematics import (
     STRUT_LOWER_POINT_FRACTION,
     Linkage,
@@ -18,7 +19,6 @@ from .mcpherson_kinematics import (
     build_linkage,
     linkage_pose,
 )
-from .quarter_car import G
 
 __all__ = [
     "McPhersonParams",

@@ -35,17 +35,24 @@ import numpy as np
 
 from .._validation import check_range
 from . import quarter_car_kernel
+from .contract import N_ACTUATORS
 from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G
 from .linear import modes_from_state_matrix
 from .model_kernel import QUARTER_CAR, ROW_OUTPUTS, evaluate_rows
 
+#: The contract's names (``contract.MODEL_API``; literal, so that mypy checks the module
+#: against ``contract.SuspensionModel``) and the parameter class.
 __all__ = [
     "QuarterCarParams",
     "PRESETS",
     "preset",
+    "MODEL_ID",
     "STATE_NAMES",
+    "N_STATE",
+    "N_ACTUATORS",
     "VERTICAL_SHIFT",
     "OUTPUT_NAMES",
+    "OUTPUT_KEYS",
     "derivatives",
     "outputs",
     "strut_rate",
@@ -57,6 +64,7 @@ __all__ = [
 
 MODEL_ID = QUARTER_CAR  # selects this model in the compiled kernels
 STATE_NAMES = quarter_car_kernel.STATE
+N_STATE = len(STATE_NAMES)
 #: Direction in position coordinates of a rigid vertical shift of the whole car.
 VERTICAL_SHIFT = np.array([1.0, 1.0])
 #: Rows of ``C`` and ``D`` from :func:`linearize` (and keys of :func:`outputs`).

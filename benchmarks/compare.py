@@ -25,7 +25,6 @@ from typing import Any
 
 import gymnasium as gym
 
-import agents
 from benchmarks.compare_jobs import (
     Controller,
     Job,
@@ -38,6 +37,7 @@ from benchmarks.compare_jobs import (
 )
 from benchmarks.compare_report import write_report
 from benchmarks.progress import Progress
+from macpherson_gym import agents
 from macpherson_gym.evaluation import SUITE
 from macpherson_gym.scoring import ratio_to
 

@@ -25,8 +25,8 @@ from typing import Any
 
 import gymnasium as gym
 
-import agents
 from benchmarks.progress import Progress
+from macpherson_gym import agents
 from macpherson_gym.evaluation import SUITE, Scenario, evaluate, rollout
 
 __all__ = ["Controller", "Job", "run_jobs", "evaluate_controller", "optimise", "frontier_records",

@@ -107,6 +107,7 @@ def rollout(
     obs, info = env.reset(seed=seed, options=options)
     core = cast("SuspensionEnv", env.unwrapped)
     rows: dict[str, list] = {}
+    states: list[np.ndarray] = []  # model states after each step, for the strut rate
     state, start, done = None, True, False
     failure = ""
     while not done:
@@ -122,11 +123,12 @@ def rollout(
         row.update({f"term_{k}": v for k, v in info["reward_terms"].items()})
         row["reward"] = float(reward)
         row["action"] = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1, 1))
-        x = core.get_state()["x"]
-        row["strut_rate_mps"] = float(core.model.strut_rate(x[:-1], core.params))
+        states.append(core.get_state()["x"][:-1])
         for k, v in row.items():
             rows.setdefault(k, []).append(v)
     out = {k: np.asarray(v) for k, v in rows.items()}
+    if states:  # one batched call after the episode (the same values as one call per step)
+        out["strut_rate_mps"] = np.asarray(core.model.strut_rate(np.array(states), core.params))
     dt = core.integrator.dt
     out["time_s"] = dt * np.arange(1, len(out.get("reward", [])) + 1)
     out["dt"] = np.asarray(dt)

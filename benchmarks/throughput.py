@@ -15,7 +15,8 @@
 - the RK4 substep's accuracy on a bump against a tight ``solve_ivp`` (:mod:`.substeps`).
 
 It prints the tables and writes them to ``results/throughput.md``. ``--quick`` shortens every
-measurement (PPO 2048 steps instead of 4096, N = 8192 fewer steps, no compile-time run).
+measurement (PPO 2048 steps instead of 4096, N = 8192 fewer steps, no compile-time run) and
+writes ``runs/throughput-quick.md`` instead, leaving the committed results alone.
 """
 
 from __future__ import annotations
@@ -134,8 +135,17 @@ def _accuracy() -> list[str]:
 def main(argv: list[str] | None = None) -> str:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="shorter measurements")
-    parser.add_argument("--out", default="results/throughput.md", help="Markdown report")
+    parser.add_argument(
+        "--out",
+        type=pathlib.Path,
+        help="Markdown report (default: results/throughput.md; with --quick, which must not "
+        "overwrite the committed results, runs/throughput-quick.md)",
+    )
     args = parser.parse_args(argv)
+    if args.out is None:
+        args.out = pathlib.Path(
+            "runs/throughput-quick.md" if args.quick else "results/throughput.md"
+        )
     head = [
         "# Throughput", "",
         f"{datetime.date.today()}, {platform.processor() or platform.machine()}, "
@@ -153,7 +163,7 @@ def main(argv: list[str] | None = None) -> str:
     print("\n".join(part))
     lines += part + [f"Load average at the end: {_load()}.", ""]
     text = "\n".join(lines)
-    out = pathlib.Path(args.out)
+    out = args.out
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     print(f"wrote {out}")

@@ -64,6 +64,7 @@ __all__ = [
     "INFO_TERMS",
     "INFO_OFFSET",
     "INFO_ROAD",
+    "TERM_COLUMNS",
     "N_INFO",
     "STEP",
     "START",
@@ -118,6 +119,7 @@ INFO = ("reward",) + tuple(f"term_{t}" for t in TERMS) + OUTPUTS + ("road_height
 INFO_REWARD, INFO_TERMS = INFO.index("reward"), INFO.index(f"term_{TERMS[0]}")
 INFO_OFFSET = INFO.index(OUTPUTS[0])  # the output row starts here
 INFO_ROAD = INFO.index("road_height_m")
+TERM_COLUMNS = slice(INFO_TERMS, INFO_OFFSET)  # the reward terms' columns of ``info``
 N_INFO = len(INFO)
 _REST = (0.0,) * N_STATE  # the model state at the static equilibrium
 #: The reward terms of ``rewards.TERM_TABLE``, compiled in: each signal's column in the output

@@ -29,16 +29,7 @@ from ..sim_kernel import N_FULL
 from .checks import check_action, check_randomize, check_speed
 from .episode import FAILURE_ACC_MPS2, FAILURE_TRAVEL_FACTOR, RESET_OPTIONS, EpisodeBatch
 from .observation import channels, observation_names
-from .step_kernel import (
-    I_FAILURE,
-    I_TRUNCATED,
-    INFO,
-    INFO_OFFSET,
-    INFO_TERMS,
-    PAST_END,
-    STEP,
-    step_serial,
-)
+from .step_kernel import I_FAILURE, I_TRUNCATED, INFO, PAST_END, STEP, TERM_COLUMNS, step_serial
 
 if TYPE_CHECKING:
     from ..render import Viewer
@@ -211,7 +202,7 @@ class SuspensionEnv(gym.Env):
             return self._last_obs, penalty, True, truncated, info
         values = self._info_row.tolist()
         info = self._info(values)
-        info["reward_terms"] = dict(zip(TERMS, values[INFO_TERMS:INFO_OFFSET], strict=True))
+        info["reward_terms"] = dict(zip(TERMS, values[TERM_COLUMNS], strict=True))
         if self.info_loads:
             info.update(self._loads())
         return self._observation(), values[0], False, truncated, info

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..rewards import TERMS
-from .step_kernel import INFO_OFFSET, INFO_TERMS
+from .step_kernel import TERM_COLUMNS
 
 __all__ = ["sync_infos"]
 
@@ -43,7 +43,7 @@ def sync_infos(batch, keys, failure_penalty: float, started, stepped, failed) ->
     if stepped.any() or has_failed:
         terms: dict[str, Any] = {}
         if stepped.any():
-            _put_block(terms, TERMS, batch.info[:, INFO_TERMS:INFO_OFFSET], stepped)
+            _put_block(terms, TERMS, batch.info[:, TERM_COLUMNS], stepped)
         if has_failed:
             _put(terms, "failure", np.where(failed, failure_penalty, 0.0), failed)
         _put(infos, "reward_terms", terms, stepped | (failed if has_failed else False))

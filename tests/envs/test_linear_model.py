@@ -4,7 +4,10 @@ import numpy as np
 import pytest
 
 from macpherson_gym.roads import ISO8608, Profile
+from tests import _quarter_car_reference as ref
 from tests.conftest import make
+
+EPS = np.finfo(float).eps
 
 # constant slope: ZOH of the road velocity is exact; small, so the McPherson linkage stays linear
 RAMP = Profile(np.array([0.0, 2000.0]), np.array([0.0, 0.2]))
@@ -74,6 +77,34 @@ def test_continuous_model_is_stable_and_matches_discrete(env_id):
     lm = make(env_id).unwrapped.linear_model()
     assert np.all(np.linalg.eigvals(lm.a).real < 0)
     np.testing.assert_allclose(lm.ad, expm(lm.a * lm.dt), atol=1e-12)
+
+
+@pytest.mark.parametrize("preset", ["swift", "benchmark"])
+@pytest.mark.parametrize("actuator", [{}, {"time_constant_s": 0.0}], ids=["lag", "ideal"])
+def test_quarter_car_model_equals_the_one_written_from_its_physics(preset, actuator):
+    """``a, b, e`` against the equations of motion written in the test, and ``ad, bd, ed``
+    against a zero-order hold computed here (one ``expm`` of the augmented ``[a b e]``)."""
+    from scipy.linalg import expm_cond
+
+    env = make("macpherson_gym/QuarterCar-v0", preset=preset, actuator=actuator)
+    lm = env.unwrapped.linear_model()
+    a, b, e = ref.continuous(env)
+    # each entry is a quotient or a sum of two quotients: <= 2 roundings in either code, and
+    # the structural zeros are exact
+    for got, want in ((lm.a, a), (lm.b, b), (lm.e, e)):
+        np.testing.assert_allclose(got, want, rtol=4 * EPS, atol=0)
+    ad, bd, ed, block = ref.discrete(env)
+    # normwise on scaled states (action scaled to 10 N of force, road velocity to 1 cm/s):
+    # forward error <= expm's relative condition number x its backward error (a small multiple
+    # of n eps for scaling and squaring; 1e3 eps covers both codes and how they assemble it)
+    n_c = lm.a.shape[0]
+    d = np.concatenate([ref.SCALE[:n_c], [ref.SCALE[4] / lm.force_limit_n, 1e-2]])
+    tol = expm_cond(block / d[:, None] * d[None, :]) * 1e3 * EPS
+    assert tol < 1e-9  # a sane condition number (~1e3 here)
+    d5 = ref.SCALE
+    for got, want, col in ((lm.ad, ad, d5), (lm.bd, bd, d[n_c]), (lm.ed, ed, 1e-2)):
+        got, want = got / d5[:, None] * col, want / d5[:, None] * col
+        assert np.linalg.norm(got - want) <= tol * np.linalg.norm(ad / d5[:, None] * d5)
 
 
 def _road_height(env, k):

@@ -39,6 +39,34 @@ def test_damped_modes_match_eigenvalues():
     np.testing.assert_allclose(modes["damping_ratio"], -lam.real / np.abs(lam), rtol=1e-10)
 
 
+@pytest.mark.parametrize("ct", [0.0, 500.0])
+@pytest.mark.parametrize("name", ["swift", "benchmark"])
+def test_damped_modes_are_the_roots_of_the_characteristic_polynomial(name, ct):
+    """The roots of ``det(M s^2 + C s + K)``, expanded by hand, against ``linear_modes``::
+
+    (ms s^2 + cs s + ks)(mu s^2 + (cs + ct) s + ks + kt) - (cs s + ks)^2 = ms mu s^4
+    + (ms (cs + ct) + mu cs) s^3 + (ms (ks + kt) + mu ks + cs ct) s^2 + (cs kt + ks ct) s + ks kt
+    """
+    p = qc.preset(name).replace(ct=ct)
+    ms, mu, ks, cs, kt = p.ms, p.mu, p.ks, p.cs, p.kt
+    coef = np.array([ks * kt, cs * kt + ks * ct, ms * (ks + kt) + mu * ks + cs * ct,
+                     ms * (cs + ct) + mu * cs, ms * mu])  # fmt: skip
+    lam = np.polynomial.polynomial.polyroots(coef)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(np.abs(lam))]
+    assert lam.size == 2  # two underdamped modes
+    # a root's relative condition number to relative coefficient errors, sum_j |a_j| |l|^j /
+    # (|l|^2 |p'(l)|), times a backward error of 1e3 eps (coefficients, companion eigenvalues)
+    dp = np.polynomial.polynomial.polyval(lam, np.polynomial.polynomial.polyder(coef))
+    absum = np.polynomial.polynomial.polyval(np.abs(lam), np.abs(coef))
+    rtol = np.max(absum / (np.abs(lam) ** 2 * np.abs(dp))) * 1e3 * np.finfo(float).eps
+    assert rtol < 1e-9  # well-separated simple roots
+    modes = qc.linear_modes(p)
+    np.testing.assert_allclose(modes["frequency_hz"], np.abs(lam) / (2 * np.pi), rtol=rtol)
+    # the damping ratio -Re/|l|: its absolute error is at most the root's relative error
+    np.testing.assert_allclose(modes["damping_ratio"], -lam.real / np.abs(lam), rtol=0, atol=rtol)
+
+
 def _fd_jacobians(model, params, eps=1e-6):
     """Central differences of derivatives and outputs at equilibrium w.r.t. (x, F, z_r, zd_r)."""
     x0 = model.equilibrium(params)
@@ -57,7 +85,7 @@ def _fd_jacobians(model, params, eps=1e-6):
         dv = np.zeros_like(v0)
         dv[j] = eps * scale[j] / 1e-3
         jac[:, j] = (f(v0 + dv) - f(v0 - dv)) / (2 * dv[j])
-    return jac[:n, :n], jac[:n, n:n + 1], jac[:n, n + 1:], jac[n:, :n], jac[n:, n:]
+    return jac[:n, :n], jac[:n, n : n + 1], jac[:n, n + 1 :], jac[n:, :n], jac[n:, n:]
 
 
 def test_linearize_matches_finite_differences():
@@ -70,8 +98,9 @@ def test_linearize_matches_finite_differences():
 def test_static_equilibrium_residual_is_zero():
     for name in qc.PRESETS:
         p = qc.preset(name)
-        np.testing.assert_allclose(qc.derivatives(qc.equilibrium(p), 0.0, 0.0, 0.0, p), 0.0,
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            qc.derivatives(qc.equilibrium(p), 0.0, 0.0, 0.0, p), 0.0, atol=1e-12
+        )
         out = qc.outputs(qc.equilibrium(p), 0.0, 0.0, 0.0, p)
         assert out["tyre_force_n"] == pytest.approx(p.static_tyre_load_n)
 

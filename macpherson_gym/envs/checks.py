@@ -79,23 +79,28 @@ def check_randomize(randomize: Mapping | None, nominal: Any) -> dict[str, tuple[
 
 def check_action(action: Any) -> float:
     """One action as a float clipped to [-1, 1]; `ValueError` unless it is one finite real."""
-    kind = getattr(getattr(action, "dtype", None), "kind", "")
-    if kind and kind in _REAL:  # numpy arrays and scalars: the fast path
-        if action.size != 1:
-            raise ValueError(f"action must have shape (1,), got shape {action.shape}")
-        value = float(action.item())
-    elif isinstance(action, (float, int)) and not isinstance(action, bool):
-        value = float(action)
-    else:
-        a = None if isinstance(action, (str, bytes)) else np.asarray(action)
-        if a is None or a.dtype.kind not in _REAL:
-            raise ValueError(f"action must be a real number, got {action!r:.80}")
-        if a.size != 1:
-            raise ValueError(f"action must have shape (1,), got shape {a.shape}")
-        value = float(a.reshape(-1)[0])
+    try:  # numpy arrays and scalars: the fast path (one dtype check on top of the conversion)
+        value = float(action.item()) if action.dtype.kind in _REAL else None
+    except AttributeError:  # a Python number, a list, ...
+        value = _other_action(action)
+    except ValueError:  # .item() of an array of another size than 1
+        raise ValueError(f"action must have shape (1,), got shape {action.shape}") from None
+    if value is None:
+        raise ValueError(f"action must be a real number, got {action!r:.80}")
     if not math.isfinite(value):
         raise ValueError(f"action must be finite, got {value!r}")
     return min(max(value, -1.0), 1.0)
+
+
+def _other_action(action: Any) -> float | None:
+    if isinstance(action, (float, int)) and not isinstance(action, bool):
+        return float(action)
+    a = None if isinstance(action, (str, bytes)) else np.asarray(action)
+    if a is None or a.dtype.kind not in _REAL:
+        return None
+    if a.size != 1:
+        raise ValueError(f"action must have shape (1,), got shape {a.shape}")
+    return float(a.reshape(-1)[0])
 
 
 def check_actions(actions: Any, num_envs: int) -> np.ndarray:

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from benchmarks.compare_report import iso_mean  # noqa: E402
+from macpherson_gym.scoring import iso_mean  # noqa: E402
 
 #: no "Software: Matplotlib version ..." text chunk, so the bytes do not change with the version
 PNG_METADATA = {"Software": None}

@@ -11,7 +11,7 @@ import numpy as np
 
 from benchmarks.compare_targets import targets_table
 from macpherson_gym.evaluation import SUITE_VERSION
-from macpherson_gym.scoring import suite_summary
+from macpherson_gym.scoring import iso_mean, suite_summary
 
 KEYS = ("cost", "acc_wk_rms", "acc_rms", "vdv", "tyre_load_ratio_rms", "travel_rms_m",
         "travel_peak_m", "camber_rms_deg", "force_rms_n", "power_mean_abs_w")  # fmt: skip
@@ -21,13 +21,6 @@ ISO_KEYS = ("acc_wk_rms", "acc_rms", "tyre_load_ratio_rms", "travel_rms_m", "cam
 #: interval in the suite (groundhook's ratios to passive, ~9e-6 relative) and the file does not
 #: carry the last bits of the floats.
 CSV_DIGITS = 6
-
-
-def iso_mean(rows: list[dict], controller: str, key: str) -> float:
-    """Mean over the ISO scenarios of a controller's per-scenario mean ratio to passive."""
-    vals = [r[f"{key}_ratio"] for r in rows if r["controller"] == controller
-            and r["scenario"].startswith("ISO") and f"{key}_ratio" in r]  # fmt: skip
-    return float(np.mean(vals)) if vals else float("nan")
 
 
 def _keys(records: list[dict]) -> tuple[str, ...]:

@@ -40,6 +40,7 @@ __all__ = [
     "ratio_to",
     "normalised_score",
     "suite_summary",
+    "iso_mean",
     "reference_costs",
     "suite_cost",
     "suite_score",
@@ -134,6 +135,20 @@ def suite_summary(
             if r["scenario"] == "suite" and "cost_ratio" in r:
                 r["score"] = (1.0 - r["cost_ratio"]) / (1.0 - ref_ratio)
     return rows
+
+
+def iso_mean(rows: Sequence[Mapping[str, Any]], controller: str, key: str) -> float:
+    """Mean over the ISO scenarios of a controller's per-scenario mean ratio to passive.
+
+    ``rows`` are :func:`suite_summary` rows; ``key`` a metric (its ``<key>_ratio`` is read).
+    NaN if the controller has no ISO row with that ratio.
+    """
+    vals = [
+        r[f"{key}_ratio"]
+        for r in rows
+        if r["controller"] == controller and r["scenario"].startswith("ISO") and f"{key}_ratio" in r
+    ]
+    return float(np.mean(vals)) if vals else float("nan")
 
 
 @functools.cache

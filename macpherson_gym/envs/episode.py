@@ -7,6 +7,8 @@ speed, parameter factors, road) and step them with one kernel call (:meth:`Episo
 
 from __future__ import annotations
 
+import os
+import threading
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -191,12 +193,33 @@ class EpisodeBatch:
         self.mode[i] = step_kernel.START
 
     def run(self, parallel: bool = False) -> None:
-        """One kernel call (``mode`` says what it does with each env), then ``mode`` to STEP."""
-        kernel = step_kernel.step_parallel if parallel else step_kernel.step_serial
-        kernel(*self.kernel_args)
+        """One kernel call (``mode`` says what it does with each env), then ``mode`` to STEP.
+
+        A parallel call holds the process-wide kernel lock (see :data:`_kernel_lock`).
+        """
+        if parallel:
+            with _kernel_lock:
+                step_kernel.step_parallel(*self.kernel_args)
+        else:
+            step_kernel.step_serial(*self.kernel_args)
         self.mode[:] = step_kernel.STEP
 
     def failure_reason(self, i: int) -> str:
         """Reason of env ``i``'s failure in the last step ("" if none)."""
         limit = FAILURE_TRAVEL_FACTOR * self.params[i].travel_limit_m
         return step_kernel.FAILURES[int(self.flags[i, 0])].format(limit=limit, acc=FAILURE_ACC_MPS2)
+
+
+#: Held around every parallel kernel call of every episode batch: numba's ``workqueue`` layer
+#: aborts the process when two threads launch parallel work at once (the vector env's docs).
+_kernel_lock = threading.Lock()
+
+
+def _new_kernel_lock() -> None:
+    """A fresh lock in a forked child (the thread that held the parent's is not there)."""
+    global _kernel_lock
+    _kernel_lock = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_new_kernel_lock)

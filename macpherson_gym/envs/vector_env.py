@@ -60,7 +60,6 @@ Examples
 from __future__ import annotations
 
 import os
-import threading
 from collections.abc import Iterable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from typing import Any, ClassVar
@@ -190,7 +189,7 @@ class SuspensionVectorEnv(VectorEnv):
         drawn = self._draw_episodes(envs, seeds, options)
         self._batch.mode[:] = SKIP
         self._commit(envs, drawn)
-        self._run()
+        self._batch.run(self._parallel)
         self._autoreset[envs] = False
         self._add_noise(envs)
         self._started = True
@@ -233,7 +232,7 @@ class SuspensionVectorEnv(VectorEnv):
         drawn = self._draw_episodes(envs, [None] * len(envs), [None] * len(envs))
         np.clip(a, -1.0, 1.0, out=batch.actions)
         self._commit(envs, drawn)
-        self._run()
+        self._batch.run(self._parallel)
         failed = batch.flags[:, 0] > 0
         truncated = batch.flags[:, 1] > 0
         rewards = batch.info[:, 0].copy()
@@ -292,14 +291,6 @@ class SuspensionVectorEnv(VectorEnv):
         for i, episode in zip(envs, episodes, strict=True):
             commit(i, episode)
 
-    def _run(self) -> None:
-        """One kernel call over the batch; parallel calls hold the process-wide kernel lock."""
-        if self._parallel:
-            with _kernel_lock:
-                self._batch.run(True)
-        else:
-            self._batch.run(False)
-
     def __getstate__(self) -> dict[str, Any]:
         # copy.deepcopy and pickle: threads are not copied (the copy starts its own if needed)
         state = self.__dict__.copy()
@@ -341,21 +332,6 @@ def _prefer_sleeping_threads() -> None:
     """Select numba's ``workqueue`` threading layer unless the user chose one (module docs)."""
     if "NUMBA_THREADING_LAYER" not in os.environ and _NUMBA_CONFIG.THREADING_LAYER == "default":
         _NUMBA_CONFIG.THREADING_LAYER = "workqueue"
-
-
-#: Held around every parallel kernel call of every vector env: numba's ``workqueue`` layer aborts
-#: the process when two threads launch parallel work at once (module docs).
-_kernel_lock = threading.Lock()
-
-
-def _new_kernel_lock() -> None:
-    """A fresh lock in a forked child (the thread that held the parent's is not there)."""
-    global _kernel_lock
-    _kernel_lock = threading.Lock()
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_new_kernel_lock)
 
 
 class McPhersonVectorEnv(SuspensionVectorEnv):

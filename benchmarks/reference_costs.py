@@ -14,12 +14,11 @@ import argparse
 import json
 import pathlib
 
-import agents
+from benchmarks.compare import ENV_IDS
+from macpherson_gym import agents
 from macpherson_gym.evaluation import SUITE_VERSION, evaluate
 from macpherson_gym.scoring import REFERENCE_COSTS_FILE, REFERENCE_COSTS_FORMAT, REFERENCE_NAMES
 
-ENV_IDS = ("macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0")
-N_SEEDS = 5  # the suite's road seeds per ISO scenario
 COMMAND = "python -m benchmarks.reference_costs"
 
 
@@ -27,9 +26,8 @@ def reference_costs(env_id: str) -> dict[str, dict[str, dict[str, float]]]:
     """``{controller: {scenario: {seed: cost}}}`` of the reference controllers on ``env_id``."""
     out: dict[str, dict[str, dict[str, float]]] = {}
     for name in REFERENCE_NAMES:
-        records = evaluate(
-            None, env_id, policy_factory=lambda env, n=name: agents.make(n, env), n_seeds=N_SEEDS
-        )
+        # evaluate's default road seeds: the ones suite_cost expects
+        records = evaluate(None, env_id, policy_factory=lambda env, n=name: agents.make(n, env))
         table = out.setdefault(name, {})
         for r in records:
             table.setdefault(r["scenario"], {})[str(r["seed"])] = float(r["cost"])

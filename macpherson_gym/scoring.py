@@ -195,15 +195,7 @@ def suite_cost(records: Records, env_id: str) -> float:
             f"records must cover the {len(wanted)} suite episodes once each "
             f"(missing e.g. {missing}, not in the suite e.g. {extra})"
         )
-    ratios = ratio_to(
-        records,
-        [
-            {"scenario": sc, "seed": s, "cost": c}
-            for sc, seeds in passive.items()
-            for s, c in seeds.items()
-        ],
-        "cost",
-    )
+    ratios = ratio_to(records, _as_records(passive), "cost")
     return float(np.mean([np.mean(v) for v in ratios.values()]))
 
 
@@ -213,10 +205,14 @@ def suite_score(records: Records, env_id: str) -> float:
     ``(1 - suite_cost(records)) / (1 - suite_cost(LQR))``, with LQR's from the stored costs.
     Per-scenario scores flip sign where LQR is worse than passive, so they are not the headline.
     """
-    lqr = reference_costs(env_id, "lqr")
-    lqr_records = [
+    lqr = _as_records(reference_costs(env_id, "lqr"))
+    return (1.0 - suite_cost(records, env_id)) / (1.0 - suite_cost(lqr, env_id))
+
+
+def _as_records(costs: Mapping[str, Mapping[int, float]]) -> list[dict[str, Any]]:
+    """``{scenario: {seed: cost}}`` as evaluation records (``scenario``, ``seed``, ``cost``)."""
+    return [
         {"scenario": sc, "seed": s, "cost": c}
-        for sc, seeds in lqr.items()
+        for sc, seeds in costs.items()
         for s, c in seeds.items()
     ]
-    return (1.0 - suite_cost(records, env_id)) / (1.0 - suite_cost(lqr_records, env_id))

@@ -129,15 +129,7 @@ def _normalization_arrays(vec_normalize: Any) -> dict[str, np.ndarray]:
     :func:`train.runs.read_normalization` reads them); empty without observation scaling."""
     if isinstance(vec_normalize, Mapping):
         return dict(vec_normalize)
-    if vec_normalize is None or not vec_normalize.norm_obs:
-        return {}
-    rms = vec_normalize.obs_rms
-    return {
-        "obs_mean": np.asarray(rms.mean, np.float64),
-        "obs_var": np.asarray(rms.var, np.float64),
-        "obs_epsilon": np.asarray(float(vec_normalize.epsilon)),
-        "obs_clip": np.asarray(float(vec_normalize.clip_obs)),
-    }
+    return runs.normalization_arrays(vec_normalize)
 
 
 def export_policy(

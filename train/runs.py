@@ -35,6 +35,7 @@ __all__ = [
     "load_evaluations",
     "zip_data",
     "read_policy_state",
+    "normalization_arrays",
     "save_normalization",
     "read_normalization",
     "spaces_of",
@@ -203,21 +204,26 @@ def read_policy_state(path: pathlib.Path) -> dict[str, Any]:
     return state
 
 
-def save_normalization(vec_normalize: Any, path: pathlib.Path) -> None:
-    """Write ``vec_normalize``'s observation statistics to ``path`` (``.npz``, plain arrays).
+def normalization_arrays(vec_normalize: Any) -> dict[str, np.ndarray]:
+    """A VecNormalize's observation statistics as the policy schema's ``obs_mean``, ``obs_var``
+    (float64), ``obs_epsilon`` and ``obs_clip`` (:mod:`macpherson_gym.agents.policy`); empty
+    without observation scaling (or without a VecNormalize)."""
+    if vec_normalize is None or not vec_normalize.norm_obs:
+        return {}
+    rms = vec_normalize.obs_rms
+    return {
+        "obs_mean": np.asarray(rms.mean, np.float64),
+        "obs_var": np.asarray(rms.var, np.float64),
+        "obs_epsilon": np.asarray(float(vec_normalize.epsilon)),
+        "obs_clip": np.asarray(float(vec_normalize.clip_obs)),
+    }
 
-    ``norm_obs`` (bool) and, with it, ``obs_mean``, ``obs_var`` (float64), ``obs_epsilon`` and
-    ``obs_clip``: the fields of the policy schema of :mod:`macpherson_gym.agents.policy`.
-    """
-    arrays: dict[str, Any] = {"norm_obs": np.asarray(bool(vec_normalize.norm_obs))}
-    if vec_normalize.norm_obs:
-        arrays.update(
-            obs_mean=np.asarray(vec_normalize.obs_rms.mean, np.float64),
-            obs_var=np.asarray(vec_normalize.obs_rms.var, np.float64),
-            obs_epsilon=np.asarray(float(vec_normalize.epsilon)),
-            obs_clip=np.asarray(float(vec_normalize.clip_obs)),
-        )
-    np.savez(path, **arrays)
+
+def save_normalization(vec_normalize: Any, path: pathlib.Path) -> None:
+    """Write ``vec_normalize``'s observation statistics to ``path`` (``.npz``, plain arrays):
+    ``norm_obs`` (bool) and, with it, the arrays of :func:`normalization_arrays`."""
+    norm_obs = np.asarray(bool(vec_normalize.norm_obs))
+    np.savez(path, norm_obs=norm_obs, **normalization_arrays(vec_normalize))
 
 
 def read_normalization(path: pathlib.Path) -> dict[str, np.ndarray]:

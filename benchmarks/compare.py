@@ -33,6 +33,7 @@ from benchmarks.compare_jobs import (
     lqr_weighted,
     optimise,
     run_jobs,
+    scaled_handling,
     short_name,
 )
 from benchmarks.compare_report import write_report
@@ -63,7 +64,7 @@ QUICK_RUN = {"seeds": 2, "opt_episodes": 2, "opt_evals": 8, "frontier_seeds": 1}
 
 def comfort_weights(env: gym.Env) -> dict[str, float]:
     """Reward weights of the comfort-oriented preview task for ``env``."""
-    return {"handling": env.unwrapped.weights.handling * COMFORT_HANDLING_FACTOR}
+    return scaled_handling(env, COMFORT_HANDLING_FACTOR)
 
 
 def make_agent(name: str, env: gym.Env, comfort: bool = False) -> Any:

@@ -30,7 +30,7 @@ from macpherson_gym import agents
 from macpherson_gym.evaluation import SUITE, Scenario, evaluate, rollout
 
 __all__ = ["Controller", "Job", "run_jobs", "evaluate_controller", "optimise", "frontier_records",
-           "lqr_weighted", "short_name"]  # fmt: skip
+           "lqr_weighted", "scaled_handling", "short_name"]  # fmt: skip
 
 BUMP = next(s for s in SUITE if s.name == "bump-5cm@10")
 BUMP_HISTORY_S = 3.0  # [s] the bump figure's time window
@@ -112,10 +112,14 @@ def optimise(key: tuple, env_id: str, episodes: int, max_evaluations: int):
     return agents.optimise_passive(env_id, episodes=episodes, max_evaluations=max_evaluations)
 
 
+def scaled_handling(env: gym.Env, handling_factor: float) -> dict[str, float]:
+    """Reward-weight overrides: ``env``'s handling weight times ``handling_factor``."""
+    return {"handling": env.unwrapped.weights.handling * handling_factor}
+
+
 def lqr_weighted(env: gym.Env, handling_factor: float) -> Any:
     """LQR designed with the reward's handling weight times ``handling_factor``."""
-    w = env.unwrapped.weights
-    return agents.make("lqr", env, weights={"handling": w.handling * handling_factor})
+    return agents.make("lqr", env, weights=scaled_handling(env, handling_factor))
 
 
 def frontier_records(

@@ -61,8 +61,9 @@ def test_slope_is_the_derivative_of_height(road):
     dx = 0.001
     x = np.arange(8000) * dx
     z, slope = road.realize(x, 10.0, np.random.default_rng(3), 0.0)
-    np.testing.assert_allclose(np.diff(z) / dx, 0.5 * (slope[1:] + slope[:-1]),
-                               atol=2e-3 * max(1.0, np.abs(slope).max()))
+    np.testing.assert_allclose(
+        np.diff(z) / dx, 0.5 * (slope[1:] + slope[:-1]), atol=2e-3 * max(1.0, np.abs(slope).max())
+    )
 
 
 def test_event_shapes():
@@ -88,6 +89,39 @@ def test_profile_is_linear_between_samples():
     np.testing.assert_allclose(z, [0.05, 0.0])
     np.testing.assert_allclose(slope, [0.1, -0.1])
     assert p.length_m == 3.0
+
+
+def test_a_pothole_is_a_bump_upside_down():
+    x = np.linspace(0, 5, 5001)
+    for args in [(0.05, 1.0, 1.0), (0.2, 0.05, 2.3)]:
+        bump = roads.Bump(*args).realize(x, 10.0, None, 0.005)
+        pothole = roads.Pothole(*args).realize(x, 10.0, None, 0.005)
+        assert all(np.array_equal(p, -b) for p, b in zip(pothole, bump, strict=True))
+    assert repr(roads.Pothole()) == "Pothole(depth=0.05, length=1.0, start_m=1.0, length_m=inf)"
+
+
+@pytest.mark.parametrize("road", [*ROADS, roads.Flat(), roads.Profile([0.0, 1.0], [0.0, 0.1])],
+                         ids=lambda r: type(r).__name__)  # fmt: skip
+def test_concrete_roads_sample_themselves_without_drawing(road):
+    rng = np.random.default_rng(5)
+    state = rng.bit_generator.state
+    assert road.sample(rng, 100.0) is road and rng.bit_generator.state == state
+    assert isinstance(road, roads.Road)
+
+
+def test_profiles_compare_and_hash_by_content():
+    a = roads.Profile([0.0, 1.0, 2.0], [0.0, 0.1, 0.0])
+    b = roads.Profile(np.array([-0.0, 1.0, 2.0]), np.array([0.0, 0.1, 0.0]))
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != roads.Profile([0.0, 1.0, 2.0], [0.0, 0.2, 0.0]) and a != roads.Flat()
+    with pytest.raises(ValueError, match="read-only"):
+        a.z[0] = 1.0
+
+
+def test_roads_hash_even_when_given_lists():
+    mix = roads.Mix(classes=["A", "B"], event_height_m=[0.02, 0.05])
+    assert mix == roads.Mix(classes=("A", "B"), event_height_m=(0.02, 0.05))
+    assert hash(roads.Sum([mix, roads.Flat()])) == hash(roads.Sum((mix, roads.Flat())))
 
 
 def test_mix_draws_class_and_events():

@@ -1,0 +1,154 @@
+"""Random roads: ISO 8608 synthesis, the `Mix` training distribution and the grid-size check.
+
+Import them from :mod:`macpherson_gym.roads`. Every random draw comes from the generator passed
+to ``realize`` or ``sample`` (the env's ``np_random``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import check_choice, check_range
+from .road_shapes import Bump, Concrete, Pothole, Road, Sum
+
+__all__ = ["ISO8608", "ISO8608_GD_N0", "iso8608_psd", "Mix", "check_grid", "MAX_FFT_POINTS"]
+
+#: Geometric-mean displacement PSD Gd(n0) of each ISO 8608 class at n0 = 0.1 cycles/m [m^3].
+ISO8608_GD_N0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}
+N0 = 0.1  # [cycles/m] reference spatial frequency
+WAVINESS = 2.0  # [-] ISO 8608 exponent w
+
+#: the longest FFT an ISO 8608 synthesis may take (256 MiB of float64 per array)
+MAX_FFT_POINTS = 2**25
+
+
+def check_grid(road: Road, dx_m: float, n_points: int) -> None:
+    """Raise `ValueError` if ``road`` cannot be realised on this grid within the size caps.
+
+    Only the ISO 8608 synthesis (directly, in a :class:`Sum`, or drawn by :class:`Mix`) needs
+    more than the grid itself; its FFT grows as the spacing ``dx_m`` [m] shrinks.
+    """
+    if isinstance(road, ISO8608):
+        road.fft_points(dx_m, n_points)
+    elif isinstance(road, Mix):
+        ISO8608().fft_points(dx_m, n_points)  # Mix draws ISO8608 roads of default n_min
+    elif isinstance(road, Sum):
+        for part in road.parts:
+            check_grid(part, dx_m, n_points)
+
+
+def iso8608_psd(n: np.ndarray, road_class: str) -> np.ndarray:
+    """ISO 8608 displacement PSD ``Gd(n) = Gd(n0) (n/n0)^-2`` [m^3] at spatial frequency n [1/m]."""
+    check_choice("road_class", road_class, ISO8608_GD_N0)
+    return ISO8608_GD_N0[road_class] * (np.asarray(n, dtype=float) / N0) ** -WAVINESS
+
+
+@dataclass(frozen=True)
+class ISO8608(Concrete):
+    """Random road of an ISO 8608 class, synthesised by inverse FFT with uniform random phases.
+
+    Uses the class's *geometric-mean* ``Gd(n0)`` (A: 16e-6 m^3 ... H: 262144e-6 m^3), not the
+    class upper limit that many codes use (twice as large). The harmonics sit on the FFT grid
+    ``k / L`` (``L`` at least ``2 / n_min``) with amplitudes ``sqrt(2 Gd(n_k) dn)``, between
+    ``n_min`` and ``min(n_max, max_frequency_hz / speed)``; the slope is the exact derivative of
+    the same harmonic sum, and the mean height is zero. The phases are drawn by :meth:`realize`
+    (:meth:`sample` returns the road itself).
+    """
+
+    road_class: str = "C"  # ISO 8608 class, "A" to "H"
+    n_min: float = 0.01  # [cycles/m] lowest spatial frequency synthesised
+    n_max: float = 10.0  # [cycles/m] highest spatial frequency synthesised
+    max_frequency_hz: float = 50.0  # [Hz] temporal band limit at the episode's speed
+    length_m: float = np.inf  # [m] unbounded
+
+    def __post_init__(self) -> None:
+        check_choice("road_class", self.road_class, ISO8608_GD_N0)
+        check_range("n_min", self.n_min, 0.0, low_open=True)
+        check_range("n_max", self.n_max, self.n_min, low_open=True)
+        check_range("max_frequency_hz", self.max_frequency_hz, 0.0, low_open=True)
+
+    def fft_points(self, dx_m: float, n_points: int) -> int:
+        """FFT length of a synthesis on ``n_points`` points ``dx_m`` [m] apart (checked)."""
+        n_fft = int(max(n_points, np.ceil(2.0 / (self.n_min * dx_m))))
+        n_fft += n_fft % 2
+        if n_fft > MAX_FFT_POINTS:
+            raise ValueError(
+                f"n_min = {self.n_min} cycles/m on a road grid of {n_points} points {dx_m:.3g} m "
+                f"apart needs an FFT of {n_fft} points, more than the {MAX_FFT_POINTS} allowed "
+                "(raise n_min, the speed or dt, or shorten the episode)"
+            )
+        return n_fft
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        x_m = np.asarray(x_m, dtype=float)
+        dx = x_m[1] - x_m[0]
+        n_fft = self.fft_points(dx, x_m.size)
+        freqs = np.fft.rfftfreq(n_fft, d=dx)  # [cycles/m]
+        n_top = min(self.n_max, self.max_frequency_hz / speed_mps, 0.5 / dx)
+        band = (freqs >= self.n_min) & (freqs <= n_top)
+        amplitude = np.zeros_like(freqs)
+        amplitude[band] = np.sqrt(2.0 * iso8608_psd(freqs[band], self.road_class) / (n_fft * dx))
+        phase = rng.uniform(0.0, 2.0 * np.pi, size=freqs.size)
+        spectrum = 0.5 * n_fft * amplitude * np.exp(1j * phase)
+        if x_m[0] != 0.0:
+            spectrum = spectrum * np.exp(2j * np.pi * freqs * x_m[0])
+        z = np.fft.irfft(spectrum, n=n_fft)[: x_m.size]
+        slope = np.fft.irfft(2j * np.pi * freqs * spectrum, n=n_fft)[: x_m.size]
+        return z, slope
+
+
+@dataclass(frozen=True)
+class Mix:
+    """The training distribution: a random ISO 8608 road, sometimes with one bump or pothole.
+
+    Per episode (:meth:`sample`): a class drawn uniformly from ``classes``; with probability
+    ``event_probability`` one event, a bump or a pothole (equally likely), of height/depth
+    uniform in ``event_height_m`` and length uniform in ``event_length_m``, starting at a uniform
+    place on the road (between 1 m and the end of the road minus the event length). Draw order:
+    class, event yes/no, kind, height, length, start; the ISO phases follow when the drawn road
+    is realised.
+    """
+
+    classes: tuple[str, ...] = ("A", "B", "C")
+    event_probability: float = 0.3  # [-]
+    event_height_m: tuple[float, float] = (0.02, 0.08)  # [m]
+    event_length_m: tuple[float, float] = (0.5, 2.0)  # [m]
+    length_m: float = np.inf
+
+    def __post_init__(self) -> None:
+        for name in ("classes", "event_height_m", "event_length_m"):  # lists would not hash
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if not self.classes:
+            raise ValueError("classes must name at least one ISO 8608 class")
+        for c in self.classes:
+            check_choice("classes", c, ISO8608_GD_N0)
+        check_range("event_probability", self.event_probability, 0.0, 1.0)
+        for name in ("event_height_m", "event_length_m"):
+            lo, hi = getattr(self, name)
+            check_range(name, lo, 0.0, low_open=True)
+            check_range(name, hi, lo)
+        for height in self.event_height_m:  # the ranges' ends must make valid events
+            for length in self.event_length_m:
+                try:
+                    Bump(height, length)
+                except ValueError as exc:
+                    raise ValueError(f"event_height_m and event_length_m ranges can draw an "
+                                     f"invalid event: {exc}") from None  # fmt: skip
+
+    def sample(self, rng: np.random.Generator, road_length_m: float) -> Sum:
+        """Draw this episode's concrete road (an ISO 8608 road plus an optional event)."""
+        parts: list[Road] = [ISO8608(self.classes[int(rng.integers(len(self.classes)))])]
+        if rng.uniform() < self.event_probability:
+            is_bump = rng.uniform() < 0.5
+            height = float(rng.uniform(*self.event_height_m))
+            length = float(rng.uniform(*self.event_length_m))
+            start = float(rng.uniform(1.0, max(1.0, road_length_m - length)))
+            event = Bump(height, length, start) if is_bump else Pothole(height, length, start)
+            parts.append(event)
+        return Sum(tuple(parts))
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        road = self.sample(rng, float(np.asarray(x_m)[-1]))
+        return road.realize(x_m, speed_mps, rng, resolution_s)

@@ -1,0 +1,248 @@
+"""The `Road` protocol and the deterministic roads: events, harmonic inputs, profiles and sums.
+
+Import them from :mod:`macpherson_gym.roads`, which also holds the random roads
+(:mod:`.road_random`) and describes the resolution rules the events follow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
+
+import numpy as np
+
+from ._validation import check_range
+
+__all__ = ["Road", "Bump", "Pothole", "Step", "Sine", "Chirp", "Profile", "Flat", "Sum"]
+
+_R = TypeVar("_R")
+
+
+@runtime_checkable
+class Road(Protocol):
+    """What an env needs from a road."""
+
+    @property
+    def length_m(self) -> float:
+        """[m] available road length (inf for unbounded roads)."""
+        ...
+
+    def sample(self, rng: np.random.Generator, road_length_m: float) -> Road:
+        """This episode's concrete road on ``road_length_m`` [m] of road (a distribution draws
+        it from ``rng``; a concrete road returns itself and draws nothing)."""
+        ...
+
+    def realize(
+        self, x_m: np.ndarray, speed_mps: float, rng: np.random.Generator, resolution_s: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Height [m] and slope [m/m] at the uniform, increasing distances ``x_m`` [m]."""
+        ...
+
+
+class Concrete:
+    """A road that is its own episode's road: :meth:`sample` returns it and draws nothing."""
+
+    def sample(self: _R, rng: np.random.Generator, road_length_m: float) -> _R:
+        """This road itself (``rng`` is not used)."""
+        return self
+
+
+class _CosineEvent(Concrete):
+    """A 1-cos event of a positive size (the field ``_size``), raised (sign +1) or sunk (-1).
+
+    At least ``resolution_s * speed`` long (see :mod:`macpherson_gym.roads`).
+    """
+
+    _size: ClassVar[str]  # name of the size field [m]
+    _sign: ClassVar[float]  # +1.0 up (bump), -1.0 down (pothole)
+    length: float
+    start_m: float
+
+    def __post_init__(self) -> None:
+        check_range(self._size, getattr(self, self._size), 0.0, 1.0, low_open=True)
+        check_range("length", self.length, 0.0, 100.0, low_open=True)
+        check_range("start_m", self.start_m, 0.0)
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        height = self._sign * getattr(self, self._size)
+        length = max(self.length, resolution_s * speed_mps)
+        s = (x_m - self.start_m) / length
+        inside = (s > 0.0) & (s < 1.0)
+        z = np.where(inside, 0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)), 0.0)
+        slope = np.where(inside, np.pi * height / length * np.sin(2.0 * np.pi * s), 0.0)
+        return z, slope
+
+
+@dataclass(frozen=True)
+class Bump(_CosineEvent):
+    """1-cos bump of ``height`` [m] and ``length`` [m], starting ``start_m`` [m] into the road."""
+
+    _size, _sign = "height", 1.0
+    height: float = 0.05  # [m]
+    length: float = 1.0  # [m]
+    start_m: float = 1.0  # [m]
+    length_m: float = np.inf
+
+
+@dataclass(frozen=True)
+class Pothole(_CosineEvent):
+    """1-cos pothole of ``depth`` [m] (positive) and ``length`` [m], from ``start_m`` [m]."""
+
+    _size, _sign = "depth", -1.0
+    depth: float = 0.05  # [m]
+    length: float = 1.0  # [m]
+    start_m: float = 1.0  # [m]
+    length_m: float = np.inf
+
+
+@dataclass(frozen=True)
+class Step(Concrete):
+    """Smooth step of ``height`` [m] (negative: step down), a half-cosine ramp over ``rise_m``."""
+
+    height: float = 0.05  # [m]
+    start_m: float = 1.0  # [m]
+    rise_m: float = 0.01  # [m] ramp length (at least resolution_s * speed, see module docs)
+    length_m: float = np.inf
+
+    def __post_init__(self) -> None:
+        check_range("height", self.height, -1.0, 1.0)
+        check_range("start_m", self.start_m, 0.0)
+        check_range("rise_m", self.rise_m, 0.0, 10.0, low_open=True)
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        rise = max(self.rise_m, resolution_s * speed_mps)
+        s = np.clip((np.asarray(x_m) - self.start_m) / rise, 0.0, 1.0)
+        z = 0.5 * self.height * (1.0 - np.cos(np.pi * s))
+        inside = (s > 0.0) & (s < 1.0)
+        slope = np.where(inside, 0.5 * np.pi * self.height / rise * np.sin(np.pi * s), 0.0)
+        return z, slope
+
+
+@dataclass(frozen=True)
+class Sine(Concrete):
+    """Sinusoidal road ``amplitude sin(2 pi frequency t)``: ``frequency`` [Hz] at the speed."""
+
+    amplitude: float = 0.01  # [m]
+    frequency: float = 1.0  # [Hz] temporal frequency at the episode's speed
+    length_m: float = np.inf
+
+    def __post_init__(self) -> None:
+        check_range("amplitude", self.amplitude, 0.0, 1.0)
+        check_range("frequency", self.frequency, 0.0, 200.0, low_open=True)
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        k = 2.0 * np.pi * self.frequency / speed_mps  # [rad/m]
+        return self.amplitude * np.sin(k * x_m), self.amplitude * k * np.cos(k * x_m)
+
+
+@dataclass(frozen=True)
+class Chirp(Concrete):
+    """Linear chirp in time: frequency sweeps ``f_start_hz`` to ``f_end_hz`` over ``duration_s``.
+
+    Past ``duration_s`` the road holds ``f_end_hz`` (phase continuous).
+    """
+
+    amplitude: float = 0.01  # [m]
+    f_start_hz: float = 0.5  # [Hz]
+    f_end_hz: float = 20.0  # [Hz]
+    duration_s: float = 10.0  # [s]
+    length_m: float = np.inf
+
+    def __post_init__(self) -> None:
+        check_range("amplitude", self.amplitude, 0.0, 1.0)
+        check_range("f_start_hz", self.f_start_hz, 0.0, 200.0, low_open=True)
+        check_range("f_end_hz", self.f_end_hz, 0.0, 200.0, low_open=True)
+        check_range("duration_s", self.duration_s, 0.0, low_open=True)
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        t = np.asarray(x_m) / speed_mps
+        rate = (self.f_end_hz - self.f_start_hz) / self.duration_s  # [Hz/s]
+        tc = np.minimum(t, self.duration_s)
+        phase = 2 * np.pi * (self.f_start_hz * tc + 0.5 * rate * tc**2)
+        phase = phase + 2 * np.pi * self.f_end_hz * (t - tc)
+        freq = self.f_start_hz + rate * tc
+        z = self.amplitude * np.sin(phase)
+        slope = self.amplitude * 2 * np.pi * freq * np.cos(phase) / speed_mps
+        return z, slope
+
+
+@dataclass(frozen=True, eq=False)
+class Profile(Concrete):
+    """Measured or user-made profile: heights ``z`` [m] at increasing distances ``x`` [m].
+
+    Linear between samples (the slope is that of the segment, so height and rate agree); the
+    road ends at ``x[-1]`` and an env truncates its episode there. The arrays are read-only
+    float copies; two profiles are equal (and hash alike) when their ``x`` and ``z`` are.
+    """
+
+    x: np.ndarray  # [m] strictly increasing, starting at or below 0
+    z: np.ndarray  # [m]
+    length_m: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        x = np.array(self.x, dtype=float)
+        z = np.array(self.z, dtype=float)
+        if x.ndim != 1 or x.shape != z.shape or x.size < 2:
+            raise ValueError("x and z must be 1-D arrays of the same length (at least 2 points)")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
+            raise ValueError("x and z must be finite")
+        if np.any(np.diff(x) <= 0.0):
+            raise ValueError("x must be strictly increasing")
+        if x[0] > 0.0:
+            raise ValueError(f"x must start at or before 0 m, got x[0] = {x[0]}")
+        x.flags.writeable = z.flags.writeable = False  # the hash must not change
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "z", z)
+        object.__setattr__(self, "length_m", float(x[-1]))
+
+    def __eq__(self, other: Any) -> bool:
+        if not isinstance(other, Profile):
+            return NotImplemented
+        return np.array_equal(self.x, other.x) and np.array_equal(self.z, other.z)
+
+    def __hash__(self) -> int:
+        return hash((tuple(self.x.tolist()), tuple(self.z.tolist())))  # -0.0 hashes as 0.0
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        x_m = np.clip(x_m, self.x[0], self.x[-1])
+        seg = np.clip(np.searchsorted(self.x, x_m, side="right") - 1, 0, self.x.size - 2)
+        slope = (self.z[seg + 1] - self.z[seg]) / (self.x[seg + 1] - self.x[seg])
+        return self.z[seg] + slope * (x_m - self.x[seg]), slope
+
+
+@dataclass(frozen=True)
+class Flat(Concrete):
+    """A flat road (zero height)."""
+
+    length_m: float = np.inf
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        return np.zeros_like(x_m, dtype=float), np.zeros_like(x_m, dtype=float)
+
+
+@dataclass(frozen=True)
+class Sum(Concrete):
+    """Several roads added together, e.g. ``Sum((ISO8608("B"), Bump(0.05, 1.0, 20.0)))``.
+
+    :meth:`sample` returns the sum itself: a distribution among the parts (a
+    :class:`~macpherson_gym.roads.Mix`) draws when the sum is realised, after the parts before it.
+    """
+
+    parts: tuple[Road, ...]
+
+    def __post_init__(self) -> None:
+        if not self.parts or not all(isinstance(r, Road) for r in self.parts):
+            raise ValueError("parts must be a non-empty tuple of roads")
+        object.__setattr__(self, "parts", tuple(self.parts))  # a list would not hash
+
+    @property
+    def length_m(self) -> float:  # type: ignore[override]
+        return min(r.length_m for r in self.parts)
+
+    def realize(self, x_m, speed_mps, rng, resolution_s):
+        z = np.zeros(np.shape(x_m))
+        slope = np.zeros(np.shape(x_m))
+        for road in self.parts:
+            zi, si = road.realize(x_m, speed_mps, rng, resolution_s)
+            z, slope = z + zi, slope + si
+        return z, slope

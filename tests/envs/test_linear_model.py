@@ -71,12 +71,146 @@ def test_cost_matrices_reproduce_the_reward(env_id, actuator):
         assert -reward == pytest.approx(cost, rel=rtol, abs=1e-14)
 
 
-def test_continuous_model_is_stable_and_matches_discrete(env_id):
+def _state_scales(names):
+    """Scales [m, rad, m/s, rad/s, N] for comparing entries of mixed units: 1 mm of travel
+    (theta: 1 mm at the McPherson arm's ~0.3 m), 1 cm/s, 10 N of force, 1e-3 of a delayed
+    action."""
+    table = {"theta": 3e-3, "omega": 3e-2, "v_s": 1e-2, "v_u": 1e-2, "actuator_force_n": 10.0}
+    return np.array(
+        [table.get(n, 1e-3 if n.startswith(("z_", "delayed")) else np.nan) for n in names]
+    )
+
+
+def _zoh_with_delay(lm, delay):
+    """``(ad, bd, ed, block)`` over the discrete state from ``lm.a, lm.b, lm.e``: one ``expm``
+    of the augmented ``block = [[a, b, e], [0, 0, 0]] dt`` computed here, then an ideal
+    actuator's force row (``F[k+1] = F_max u_applied[k]``) and the delay buffer as the
+    docstring lays it out (oldest first: the oldest acts in the step, the new action enters
+    last)."""
     from scipy.linalg import expm
 
-    lm = make(env_id).unwrapped.linear_model()
+    n_c = lm.a.shape[0]
+    block = np.zeros((n_c + 2, n_c + 2))
+    block[:n_c, :n_c], block[:n_c, n_c], block[:n_c, n_c + 1] = lm.a, lm.b[:, 0], lm.e[:, 0]
+    block *= lm.dt
+    phi = expm(block)
+    n0 = n_c if "actuator_force_n" in lm.state_names else n_c + 1
+    ad0, bd0, ed0 = np.zeros((n0, n0)), np.zeros(n0), np.zeros(n0)
+    ad0[:n_c, :n_c], bd0[:n_c], ed0[:n_c] = phi[:n_c, :n_c], phi[:n_c, n_c], phi[:n_c, n_c + 1]
+    if n0 > n_c:
+        bd0[n_c] = lm.force_limit_n
+    n = n0 + delay
+    ad, bd, ed = np.zeros((n, n)), np.zeros(n), np.zeros(n)
+    ad[:n0, :n0], ed[:n0] = ad0, ed0
+    if delay:
+        ad[:n0, n0] = bd0  # the oldest buffered action acts in this step
+        ad[n0 : n - 1, n0 + 1 :] = np.eye(delay - 1)  # the buffer shifts by one
+        bd[n - 1] = 1.0  # the new action enters last
+    else:
+        bd[:n0] = bd0
+    return ad, bd, ed, block
+
+
+@pytest.mark.parametrize("actuator", ACTUATORS, ids=["lag", "ideal", "delay"])
+def test_continuous_model_is_stable_and_matches_discrete(env_id, actuator):
+    """``ad, bd, ed`` against a zero-order hold of ``a, b, e`` computed in the test, with the
+    ideal actuator's force row and the delay buffer written from the docstring's layout.
+    (``a, b, e`` themselves are checked against physics elsewhere: the quarter car's against
+    its equations of motion below, McPherson's against finite differences of the nonlinear
+    derivatives.)"""
+    from scipy.linalg import expm_cond
+
+    env = make(env_id, actuator=actuator)
+    lm = env.unwrapped.linear_model()
     assert np.all(np.linalg.eigvals(lm.a).real < 0)
-    np.testing.assert_allclose(lm.ad, expm(lm.a * lm.dt), atol=1e-12)
+    ad, bd, ed, block = _zoh_with_delay(lm, env.unwrapped.actuator.delay_steps)
+    # normwise on scaled states (action scaled to 10 N of force, road velocity to 1 cm/s):
+    # forward error <= expm's relative condition number x its backward error (a small
+    # multiple of n eps for scaling and squaring; 1e3 eps covers both codes' assembly)
+    d = _state_scales(lm.discrete_state_names)
+    d_in = np.concatenate([_state_scales(lm.state_names), [10.0 / lm.force_limit_n, 1e-2]])
+    tol = expm_cond(block / d_in[:, None] * d_in[None, :]) * 1e3 * EPS
+    assert tol < 1e-9  # a sane condition number
+    norm = np.linalg.norm(ad / d[:, None] * d[None, :])
+    assert np.linalg.norm((lm.ad - ad) / d[:, None] * d[None, :]) <= tol * norm
+    assert np.linalg.norm((lm.bd[:, 0] - bd) / d * d_in[-2]) <= tol * norm
+    assert np.linalg.norm((lm.ed[:, 0] - ed) / d * d_in[-1]) <= tol * norm
+
+
+#: Scales [m, rad, m/s, rad/s, N, m/s] of (z_s - z_r, theta, v_s, omega, F, w) over which
+#: McPherson's derivatives change by their own size (the linkage's ~0.3 m arm, a strut force
+#: of the order of the preload): the third derivatives are ~ |f'| / s^2.
+FD_SCALES = np.array([0.1, 0.3, 1.0, 1.0, 1000.0, 1.0])
+ROAD_HEIGHT_M = 0.02  # a raised road under a raised car: still the equilibrium (shift-invariant)
+
+
+def _mcpherson_relative_rate(env):
+    """``dx/dt`` of the road-relative state ``(z_s - z_r, theta, v_s, omega)`` from the
+    compiled nonlinear derivatives, as a function of ``(x, F, w)`` stacked, shape (6,)."""
+    from macpherson_gym.models import mcpherson
+
+    params = env.unwrapped.params
+    lift = np.array([ROAD_HEIGHT_M, 0.0, 0.0, 0.0])
+
+    def rate(v):
+        x, force, w = v[:4], v[4], v[5]
+        dx = mcpherson.derivatives(x + lift, force, ROAD_HEIGHT_M, w, params)
+        return dx - np.array([w, 0.0, 0.0, 0.0])  # d(z_s - z_r)/dt = v_s - w
+
+    return rate
+
+
+@pytest.mark.parametrize("preset", ["ride", "hurel2013"])
+@pytest.mark.parametrize("actuator", [{}, {"time_constant_s": 0.0}], ids=["lag", "ideal"])
+def test_mcpherson_model_equals_finite_differences_of_the_nonlinear_model(preset, actuator):
+    """``a, b, e`` of McPherson-v0 against central differences of the nonlinear derivatives
+    about the equilibrium, the lag row written here (``dF/dt = (F_max u - F) / tau``).
+
+    Step and tolerance from the method: a central difference ``D(h)`` of ``f`` has truncation
+    error ``h^2 f''' / 6`` and round-off ``rho / h`` (``rho`` the round-off of one evaluation of
+    ``f``); with ``f''' ~ f' / s^3`` the two balance near ``h = eps^(1/3) s``. The truncation
+    part is bounded by Richardson's estimate: ``D(2h) - D(h) = 3 h^2 f''' / 6 + O(h^4)``, three
+    times the error of ``D(h)``. ``rho`` is measured: the residual of ``f`` from its linear
+    prediction over displacements of 1e-9 s (where the second-order terms are ~1e-18 of
+    ``f``) is the round-off of two evaluations; four times its maximum over 16 samples covers
+    the maximum of one. The analytic side adds a few hundred roundings of its row's largest
+    entry (64 eps of it).
+    """
+    env = make("macpherson_gym/McPherson-v0", preset=preset, actuator=actuator)
+    lm = env.unwrapped.linear_model()
+    rate = _mcpherson_relative_rate(env)
+    h = np.cbrt(EPS) * FD_SCALES
+
+    def central(steps):
+        unit = np.eye(6) * steps[:, None]
+        return np.array([(rate(s) - rate(-s)) / (2 * s.max()) for s in unit]).T  # (4, 6)
+
+    jac, jac_2h = central(h), central(2 * h)
+    f0 = rate(np.zeros(6))
+    rng = np.random.default_rng(5)
+    residuals = []
+    for _ in range(16):
+        dv = rng.uniform(-1.0, 1.0, 6) * 1e-9 * FD_SCALES
+        residuals.append(np.abs(rate(dv) - f0 - jac @ dv))
+    rho = 4.0 * np.max(residuals, axis=0)  # (4,)
+    # the static equilibrium: at rest the rates vanish to round-off (gravity, the tyre's
+    # static load and the strut preload cancel)
+    assert np.all(np.abs(f0) <= rho), (f0, rho)
+
+    f_lim, tau = lm.force_limit_n, env.unwrapped.actuator.time_constant_s
+    if tau > 0.0:
+        assert lm.state_names[4] == "actuator_force_n"
+        got = np.hstack([lm.a[:4, :4], lm.a[:4, 4:], lm.e[:4]])
+        np.testing.assert_array_equal(lm.a[4], [0, 0, 0, 0, -1.0 / tau])
+        np.testing.assert_array_equal(lm.b[:, 0], [0, 0, 0, 0, f_lim / tau])
+        assert lm.e[4, 0] == 0.0
+    else:
+        assert lm.a.shape == (4, 4)
+        got = np.hstack([lm.a, lm.b / f_lim, lm.e])  # b is per unit action: F = F_max u
+    row_max = np.abs(jac).max(axis=1, keepdims=True)
+    tol = np.abs(jac_2h - jac) + rho[:, None] / h[None, :] + 64 * EPS * row_max
+    assert np.all(tol <= 1e-7 * row_max)  # the check is sharp: a 1e-7 error would fail it
+    assert np.all(np.abs(got - jac) <= tol), np.abs(got - jac) / tol
 
 
 @pytest.mark.parametrize("preset", ["swift", "benchmark"])

@@ -6,6 +6,7 @@ envs accept a spec wherever they accept a road (``road=`` and ``reset(options={"
 so a training distribution can be given on the command line
 (``--env-kwargs '{"road": {"type": "Mix", "classes": ["A", "B", "C", "D"]}}'``) or in YAML
 (a :class:`~macpherson_gym.wrappers.RoadDistribution` ``env_wrapper`` entry).
+:func:`road_to_spec` is the inverse: the spec of a road, in strict JSON types.
 
 Examples
 --------
@@ -15,17 +16,22 @@ Mix(classes=('A', 'D'), event_probability=0.3, event_height_m=(0.02, 0.1), event
 ...                                          {"type": "Bump", "height": 0.05, "length": 1.0}]})
 ... # doctest: +ELLIPSIS
 Sum(parts=(ISO8608(road_class='B', ...), Bump(height=0.05, length=1.0, ...)))
+>>> road_to_spec(roads.Mix(classes=("A", "D"), event_probability=0.5))
+{'type': 'Mix', 'classes': ['A', 'D'], 'event_probability': 0.5}
 """  # noqa: E501
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from . import roads
 
-__all__ = ["ROAD_TYPES", "road_from_spec"]
+__all__ = ["ROAD_TYPES", "road_from_spec", "road_to_spec"]
 
 #: Road classes a spec may name.
 ROAD_TYPES = (
@@ -78,3 +84,48 @@ def road_from_spec(spec: Any, name: str = "road") -> roads.Road:
         return cls(**kwargs)
     except TypeError as exc:  # a missing required field
         raise ValueError(f"{name}: {kind} {exc}") from exc
+
+
+def road_to_spec(road: roads.Road) -> dict[str, Any]:
+    """The spec of ``road``: ``road_from_spec(road_to_spec(road)) == road``.
+
+    Fields equal to their default are left out (so the unbounded ``length_m = inf``, which
+    strict JSON cannot hold, never appears); tuples become lists, numpy scalars Python numbers,
+    a :class:`~macpherson_gym.roads.Profile`'s ``x`` and ``z`` lists of floats and a
+    :class:`~macpherson_gym.roads.Sum`'s parts specs, so ``json.dumps(..., allow_nan=False)``
+    accepts the result.
+
+    Raises
+    ------
+    ValueError
+        If ``road`` is not one of :data:`ROAD_TYPES` or holds a non-finite value other than a
+        default.
+    """
+    kind = type(road).__name__
+    if kind not in ROAD_TYPES or type(road) is not getattr(roads, kind):
+        raise ValueError(
+            f"road must be one of {ROAD_TYPES} from macpherson_gym.roads, got {road!r}"
+        )
+    spec: dict[str, Any] = {"type": kind}
+    for f in dataclasses.fields(road):  # type: ignore[arg-type]  # every road type is one
+        value = getattr(road, f.name)
+        if not f.init or (f.default is not dataclasses.MISSING and value == f.default):
+            continue
+        if isinstance(road, roads.Sum):
+            spec[f.name] = [road_to_spec(part) for part in value]
+        else:
+            spec[f.name] = _plain(value, f"{kind}.{f.name}")
+    return spec
+
+
+def _plain(value: Any, name: str) -> Any:
+    """``value`` in JSON types: arrays and tuples as lists, numpy scalars as Python ones."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (tuple, list)):
+        return [_plain(v, name) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{name} = {value} has no JSON spec (only its default may be infinite)")
+    return value

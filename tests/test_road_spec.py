@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from macpherson_gym import roads
-from macpherson_gym.road_spec import ROAD_TYPES, road_from_spec
+from macpherson_gym.road_spec import ROAD_TYPES, road_from_spec, road_to_spec
 
 
 def test_specs_build_the_same_roads_as_the_classes():
@@ -25,6 +25,46 @@ def test_specs_build_the_same_roads_as_the_classes():
     z, _ = road.parts[2].realize(x, 10.0, np.random.default_rng(0), 0.005)
     assert z.max() == pytest.approx(0.01)
     assert set(ROAD_TYPES) <= set(roads.__all__)
+
+
+#: one road of every type, with fields away from their defaults (and some at them)
+EVERY_ROAD = {
+    "ISO8608": roads.ISO8608("D", n_min=0.02, n_max=5.0, max_frequency_hz=30.0, length_m=500.0),
+    "Bump": roads.Bump(0.07, 0.4, 12.5),
+    "Pothole": roads.Pothole(depth=0.03),
+    "Step": roads.Step(-0.04, 2.0, 0.2),
+    "Sine": roads.Sine(0.02, 3.5),
+    "Chirp": roads.Chirp(0.01, 1.0, 15.0, 4.0),
+    "Profile": roads.Profile(np.array([-1.0, 0.0, 2.5]), np.array([0.0, 0.1 / 3, -0.0])),
+    "Flat": roads.Flat(),
+    "Mix": roads.Mix(("A", "D"), 0.5, (0.01, 0.1), (0.3, 1.0)),
+    "Sum": roads.Sum((
+        roads.ISO8608("B"), roads.Mix(), roads.Profile([0.0, 1e-3, 3.0], [0.0, 1e-9, 0.25])
+    )),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", ROAD_TYPES)
+def test_road_to_spec_is_the_inverse_of_road_from_spec(kind):
+    road = EVERY_ROAD[kind]
+    spec = road_to_spec(road)
+    text = json.dumps(spec, allow_nan=False)  # strict JSON: no Infinity, no NaN
+    back = road_from_spec(json.loads(text))
+    assert back == road and hash(back) == hash(road) and repr(back) == repr(road)
+    assert road_to_spec(back) == spec and spec["type"] == kind
+
+
+def test_road_to_spec_leaves_out_defaults():
+    assert road_to_spec(roads.Flat()) == {"type": "Flat"}
+    assert road_to_spec(roads.Bump(length=2.0)) == {"type": "Bump", "length": 2.0}
+    assert type(road_to_spec(roads.Bump(start_m=np.float32(2.5)))["start_m"]) is float
+    assert road_to_spec(roads.Profile([0, 1], [0, 0])) == {
+        "type": "Profile", "x": [0.0, 1.0], "z": [0.0, 0.0]
+    }  # fmt: skip
+    with pytest.raises(ValueError, match="Bump.length_m"):
+        road_to_spec(roads.Bump(length_m=-np.inf))
+    with pytest.raises(ValueError, match="must be one of"):
+        road_to_spec("ISO-C")
 
 
 def test_a_road_passes_through():

@@ -46,6 +46,14 @@ def test_reward_terms_are_non_negative_and_scale_with_weights(acc, load, camber,
     terms = reward_terms(w, outputs, action, params)
     double_w = RewardWeights(**{k: 2 * v for k, v in w.as_dict().items()})
     double = reward_terms(double_w, outputs, action, params)
+    # the table of rewards.py, written here: weight * (signal / scale)**2 with the scales
+    # 1 m/s^2, the static tyre load, 1 deg, the travel limit, the action itself, 0.01 m
+    expected = {"comfort": 1.0 * acc**2, "handling": 2.0 * (load / 5000.0) ** 2,
+                "camber": 0.5 * camber**2, "travel": 3.0 * (travel / 0.1) ** 2,
+                "effort": 0.1 * action**2, "bump_stop": 1.0 * (pen / 0.01) ** 2}  # fmt: skip
+    assert list(terms) == list(expected)
     for name, value in terms.items():
         assert value >= 0.0
+        # a quotient, a square and a product on either side: 4 roundings, 8 eps relative
+        assert abs(value - expected[name]) <= 8 * np.finfo(float).eps * expected[name], name
         assert double[name] == 2 * value or abs(double[name] - 2 * value) <= 1e-12 * value

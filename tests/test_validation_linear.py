@@ -17,9 +17,32 @@ GAINS = [
 ]
 
 
+def _invariant_points(ms, mu, kt):
+    """Hedrick & Butsuen's invariant points, written here from the equations of motion.
+
+    Any force ``F`` between the masses cancels in the sum ``ms a_s + mu a_u = -kt (z_u - z_r)``.
+    At ``w^2 = kt / mu`` the wheel's ``mu a_u = -kt z_u``, so ``ms a_s = kt z_r``: body
+    acceleration ``kt / ms`` per metre of road. At ``w^2 = kt / (ms + mu)`` the sum reads
+    ``ms (z_s - z_u) = -(ms + mu) z_r``: travel ``(ms + mu) / ms`` per metre."""
+    return {
+        "body_acc_mps2": (np.sqrt(kt / mu) / (2 * np.pi), kt / ms),
+        "suspension_travel_m": (np.sqrt(kt / (ms + mu)) / (2 * np.pi), (ms + mu) / ms),
+    }
+
+
+def test_invariant_points_in_numbers():
+    # preset "swift" (ms 422 kg, mu 87.5 kg, kt 190 kN/m): wheel hop at 7.416 Hz, 450.2 /s^2
+    inv, mine = vl.invariant_points(422.0, 87.5, 190e3), _invariant_points(422.0, 87.5, 190e3)
+    for name in mine:  # a square root and two quotients: 4 eps
+        assert inv[name] == pytest.approx(mine[name], rel=4 * np.finfo(float).eps)
+    # to the digits written (5e-6 relative)
+    assert mine["body_acc_mps2"] == pytest.approx((7.41640, 450.237), rel=5e-6)
+    assert mine["suspension_travel_m"] == pytest.approx((3.07344, 1.20735), rel=5e-6)
+
+
 @pytest.mark.parametrize("qc", [quarter_car.preset("swift"), quarter_car.preset("benchmark")])
 def test_invariant_points_of_the_linear_quarter_car_without_tyre_damping(qc):
-    inv = vl.invariant_points(qc.ms, qc.mu, qc.kt)
+    inv = _invariant_points(qc.ms, qc.mu, qc.kt)
     for gains in GAINS:
         for name, (f0, value) in inv.items():
             r = vl.frequency_response(quarter_car.linearize(qc), gains, np.array([f0]), (name,))
@@ -28,7 +51,7 @@ def test_invariant_points_of_the_linear_quarter_car_without_tyre_damping(qc):
 
 def test_tyre_damping_removes_the_invariant_points():
     qc = quarter_car.preset("swift").replace(ct=2500.0)
-    f0, value = vl.invariant_points(qc.ms, qc.mu, qc.kt)["body_acc_mps2"]
+    f0, value = _invariant_points(qc.ms, qc.mu, qc.kt)["body_acc_mps2"]
     lin = quarter_car.linearize(qc)
     ratios = [
         abs(vl.frequency_response(lin, g, np.array([f0]), ("body_acc_mps2",))["body_acc_mps2"][0])
@@ -41,7 +64,7 @@ def test_tyre_damping_removes_the_invariant_points():
 def test_invariant_points_hold_for_the_linearised_mcpherson_car():
     p = HUREL.replace(ct=0.0)
     for gains in GAINS:
-        for name, (f0, value) in vl.invariant_points(p.ms, p.mu, p.kt).items():
+        for name, (f0, value) in _invariant_points(p.ms, p.mu, p.kt).items():
             r = vl.frequency_response(mcpherson.linearize(p), gains, np.array([f0]), (name,))
             assert abs(r[name][0]) == pytest.approx(value, rel=1e-9)
 

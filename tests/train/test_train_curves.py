@@ -1,16 +1,20 @@
 """Learning curves from run folders' evaluation logs, against passive and LQR."""
 
+import gymnasium as gym
 import numpy as np
 import yaml
 
+from macpherson_gym import agents
 from train import curves
+
+EVAL_SEEDS = [2_000_000, 2_000_001]
 
 
 def _fake_run(root, name, algo, seed, costs):
     run = root / name
     (run / "eval").mkdir(parents=True)
     config = {"env_id": "macpherson_gym/QuarterCar-v0", "algo": algo, "seed": seed,
-              "env_kwargs": {"duration_s": 0.5}, "eval_seeds": [2_000_000, 2_000_001],
+              "env_kwargs": {"duration_s": 0.5}, "eval_seeds": EVAL_SEEDS,
               "hyperparams": {}}  # fmt: skip
     (run / "config.yml").write_text(yaml.safe_dump(config))
     steps = 1000 * np.arange(1, len(costs) + 1)
@@ -36,3 +40,33 @@ def test_curves_and_table(tmp_path):
     np.testing.assert_allclose(mean, [2.5, 1.25, 0.6])
     np.testing.assert_allclose(lo, [2.0, 1.0, 0.5])
     np.testing.assert_allclose(hi, [3.0, 1.5, 0.7])
+    # the passive and LQR levels: each episode's mean -reward per step, recomputed here by
+    # stepping the env (no train.envs), averaged over the evaluation episodes
+    level = {name: _cost(name) for name in ("passive", "lqr")}
+    for name, line in rows.items():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        final = {**level, "ppo": 0.55, "sac": 0.9}[name]  # mean of the last costs: 0.5, 0.6
+        if name in level:
+            # the table prints 4 decimals: +-5e-5
+            assert abs(float(cells[5]) - level[name]) <= 5e-5, (name, cells[5], level[name])
+        # ratios of unrounded values printed to 3 decimals: +-5e-4 (and an ulp of the quotient)
+        assert abs(float(cells[7]) - final / level["lqr"]) <= 5e-4 + 1e-12, (name, cells)
+        assert abs(float(cells[8]) - final / level["passive"]) <= 5e-4 + 1e-12, (name, cells)
+
+
+def _cost(name):
+    """Mean over :data:`EVAL_SEEDS` of an episode's mean ``-reward`` per step."""
+    env = gym.make("macpherson_gym/QuarterCar-v0", duration_s=0.5)
+    costs = []
+    for seed in EVAL_SEEDS:
+        obs, _ = env.reset(seed=seed)
+        agent = agents.make(name, env)
+        rewards, done = [], False
+        while not done:
+            action, _ = agent.predict(obs)
+            obs, reward, term, trunc, _ = env.step(action)
+            rewards.append(reward)
+            done = term or trunc
+        assert len(rewards) == 50
+        costs.append(-np.mean(rewards))
+    return float(np.mean(costs))

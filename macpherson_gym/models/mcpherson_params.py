@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from .._validation import check_range, reject_unknown
+from .._validation import check_range
 from . import mcpherson_kernel
 from .kernel_support import G
 from .mcpherson_kinematics import (
@@ -19,6 +18,7 @@ from .mcpherson_kinematics import (
     build_linkage,
     linkage_pose,
 )
+from .params_base import FloatArray, ParamsBase
 
 __all__ = [
     "McPhersonParams",
@@ -34,15 +34,13 @@ MIN_STRUT_ARM_SINE = 0.05  # [-] smallest |sin| of the angle between arm Q-P and
 #: The closed form must stay valid to this multiple of the travel limit (bump-stop penetration).
 TRAVEL_RANGE_MARGIN = 1.5
 
-FloatArray = float | np.ndarray  # a scalar parameter, or one value per batch element
-
 _POSITIVE = ("ms", "mu", "ks", "kt", "wheel_radius", "travel_limit_m", "bump_stop_stiffness")
 _NON_NEGATIVE = ("Iu", "kl", "cs", "ct", "cl")
 _HARDPOINTS = ("q_y", "q_z", "p_y", "p_z", "c_y", "c_z", "m_y", "m_z")
 
 
 @dataclass(frozen=True)
-class McPhersonParams:
+class McPhersonParams(ParamsBase):
     """Parameters of the planar McPherson quarter car (validated on construction).
 
     Hardpoints are design-pose coordinates in the front view (Y lateral, outboard positive; Z
@@ -136,16 +134,6 @@ class McPhersonParams:
         )
 
     @cached_property
-    def static_tyre_load_n(self) -> FloatArray:
-        """Vertical tyre load at rest on a flat road [N]: the weight of the quarter car."""
-        return (self.ms + self.mu) * G
-
-    @cached_property
-    def static_tyre_deflection_m(self) -> FloatArray:
-        """Tyre compression at rest on a flat road [m]."""
-        return self.static_tyre_load_n / self.kt
-
-    @cached_property
     def strut_preload_n(self) -> FloatArray:
         """Strut spring force at the design pose [N], positive in compression (pushing apart).
 
@@ -171,12 +159,6 @@ class McPhersonParams:
         """Parameters packed for the compiled kernels, shape (..., len(PARAMS)) (see
         :mod:`.mcpherson_kernel`)."""
         return mcpherson_kernel.pack(self)
-
-    def replace(self, **changes: float) -> McPhersonParams:
-        """Return a copy with some fields changed (validated again; unknown names raise)."""
-        known = (f.name for f in dataclasses.fields(self))
-        reject_unknown("McPhersonParams field(s)", changes, known)
-        return dataclasses.replace(self, **changes)
 
 
 PRESETS = {

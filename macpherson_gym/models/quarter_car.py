@@ -27,7 +27,6 @@ Examples
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -36,9 +35,12 @@ import numpy as np
 from .._validation import check_range
 from . import quarter_car_kernel
 from .contract import N_ACTUATORS
-from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G
+
+# G stays importable from here (benchmarks.runs and .validation_linear, tests/test_sweep.py)
+from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G  # noqa: F401
 from .linear import modes_from_state_matrix
 from .model_kernel import QUARTER_CAR, ROW_OUTPUTS, evaluate_rows
+from .params_base import ParamsBase
 
 #: The contract's names (``contract.MODEL_API``; literal, so that mypy checks the module
 #: against ``contract.SuspensionModel``) and the parameter class.
@@ -74,7 +76,7 @@ OUTPUT_KEYS = OUTPUT_NAMES + ("tyre_force_n", "bump_stop_force_n", "bump_stop_pe
 
 
 @dataclass(frozen=True)
-class QuarterCarParams:
+class QuarterCarParams(ParamsBase):
     """Parameters of the linear quarter car (validated on construction).
 
     Fields may be floats or arrays broadcastable to a batch (per-env domain randomisation).
@@ -97,24 +99,10 @@ class QuarterCarParams:
         check_range("travel_limit_m", self.travel_limit_m, 0.0, 1.0, low_open=True)
 
     @cached_property
-    def static_tyre_load_n(self) -> float:
-        """Tyre load at rest on a flat road [N]."""
-        return (self.ms + self.mu) * G
-
-    @cached_property
-    def static_tyre_deflection_m(self) -> float:
-        """Tyre compression at rest on a flat road [m]."""
-        return self.static_tyre_load_n / self.kt
-
-    @cached_property
     def packed(self) -> np.ndarray:
         """Parameters packed for the compiled kernels, shape (..., len(PARAMS)) (see
         :mod:`.quarter_car_kernel`)."""
         return quarter_car_kernel.pack(self)
-
-    def replace(self, **changes: float) -> QuarterCarParams:
-        """Return a copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
 
 
 PRESETS = {

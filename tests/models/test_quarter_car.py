@@ -14,6 +14,14 @@ def test_presets_and_bad_params():
     for field, value in [("ms", -1.0), ("kt", 0.0), ("cs", -5.0), ("travel_limit_m", 2.0)]:
         with pytest.raises(ValueError, match=field):
             qc.QuarterCarParams(**{field: value})
+    with pytest.raises(ValueError, match="QuarterCarParams field.*msass"):
+        qc.preset("swift").replace(msass=400.0)
+
+
+def test_static_load_follows_the_masses_and_tyre():
+    p = qc.preset("benchmark").replace(ms=np.array([300.0, 400.0]))
+    np.testing.assert_array_equal(p.static_tyre_load_n, (p.ms + 60.0) * 9.81)
+    np.testing.assert_array_equal(p.static_tyre_deflection_m, p.static_tyre_load_n / 190_000.0)
 
 
 @pytest.mark.parametrize("name", ["swift", "benchmark"])

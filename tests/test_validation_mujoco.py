@@ -31,7 +31,11 @@ def test_design_pose_is_mujocos_equilibrium_with_the_same_loads():
     # a soft constraint at zero stretch passes (1 - 1e-4) of the rigid force: a tiny residue
     assert abs(at_rest["body_acc_mps2"]) < 1e-3  # [m/s^2]
     assert np.max(np.abs(car.data.qacc)) < 1e-2  # [m/s^2, rad/s^2]
-    assert at_rest["tyre_force_n"] == pytest.approx(HUREL.static_tyre_load_n, rel=1e-12)
+    # the tyre carries the quarter car's weight, (ms + mu) g, written here with the hurel2013
+    # masses (453 kg and 71 kg) and the models' g = 9.81 (kt times the static deflection W / kt:
+    # a few roundings)
+    assert (HUREL.ms, HUREL.mu) == (453.0, 71.0)
+    assert at_rest["tyre_force_n"] == pytest.approx((453.0 + 71.0) * 9.81, rel=1e-12)
     ours = component_loads(np.zeros(4), 0.0, 0.0, 0.0, HUREL)
     for key in LOAD_NAMES:
         assert at_rest[key] == pytest.approx(float(ours[key]), rel=2e-4), key

@@ -7,6 +7,7 @@ processes on the machine); rates are steps per second of wall time.
 from __future__ import annotations
 
 import json
+import operator
 import os
 import subprocess
 import sys
@@ -19,6 +20,7 @@ import numpy as np
 
 import macpherson_gym  # noqa: F401  (registers the envs)
 from macpherson_gym.envs.checks import check_action
+from macpherson_gym.envs.episode import info_columns
 from macpherson_gym.envs.step_kernel import step_serial
 
 __all__ = [
@@ -72,7 +74,10 @@ def step_breakdown(env_id: str, calls: int = 20_000) -> dict[str, float]:
     env.reset(seed=0)
     core = env.unwrapped
     a = np.full(1, 0.3, np.float32)
-    counters = core._batch.counters
+    batch = core.batch
+    counters, obs_row, info_row = batch.counters, batch.obs[0], batch.info[0]
+    keys = core.config.info_keys
+    pick = operator.itemgetter(*info_columns(keys))
 
     def wrapped() -> None:
         env.step(a)
@@ -83,7 +88,7 @@ def step_breakdown(env_id: str, calls: int = 20_000) -> dict[str, float]:
         counters[0, 0] = 1
 
     def kernel() -> None:
-        step_serial(*core._kernel_args)
+        step_serial(*batch.kernel_args)
         counters[0, 0] = 1
 
     out = {
@@ -91,8 +96,9 @@ def step_breakdown(env_id: str, calls: int = 20_000) -> dict[str, float]:
         "env.step": best_time(unwrapped, calls),
         "kernel": best_time(kernel, calls),
         "action check": best_time(lambda: check_action(a), calls),
-        "observation": best_time(core._observation, calls),
-        "info": best_time(lambda: core._info(core._batch.info[0].tolist()), calls),
+        # what step() does with the kernel's rows: a float32 observation, the info dict
+        "observation": best_time(lambda: obs_row.astype(np.float32), calls),
+        "info": best_time(lambda: dict(zip(keys, pick(info_row.tolist()), strict=True)), calls),
         "reset per step": best_time(lambda: core.reset(), 50) / core.max_steps,
     }
     out["wrappers"] = out["total"] - out["env.step"]
@@ -113,7 +119,7 @@ def vector_env_rates(env_id: str, n_envs: int, steps: int) -> dict[str, float]:
     venv.reset(seed=0)
     reset = time.perf_counter() - start
     actions = np.zeros((n_envs, 1), np.float32)
-    steps = min(steps, (venv.env.max_steps - 1) // 6)  # 6 runs, all inside the first episode
+    steps = min(steps, (venv.config.max_steps - 1) // 6)  # 6 runs, all inside the first episode
     best = {"step": np.inf, "step_arrays": np.inf}
     for _ in range(3):
         for name in best:
@@ -122,14 +128,14 @@ def vector_env_rates(env_id: str, n_envs: int, steps: int) -> dict[str, float]:
             for _ in range(steps):
                 method(actions)
             best[name] = min(best[name], (time.perf_counter() - start) / steps)
-    t_ep = venv.env.max_steps
+    t_ep = venv.config.max_steps
     return {
         **best,
         "reset": reset,
         "rate": n_envs / best["step"],
         "amortised": n_envs * t_ep / (t_ep * best["step"] + reset),
-        "road_bytes": float(venv._batch.road.nbytes),
-        "batch_bytes": float(venv._batch.road.nbytes + venv._batch.floats.nbytes),
+        "road_bytes": float(venv.batch.road.nbytes),
+        "batch_bytes": float(venv.batch.road.nbytes + venv.batch.floats.nbytes),
     }
 
 

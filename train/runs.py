@@ -39,6 +39,7 @@ __all__ = [
     "save_normalization",
     "read_normalization",
     "spaces_of",
+    "check_env_config",
 ]
 
 #: ``config.yml`` keys every run has, and their types
@@ -129,6 +130,29 @@ def read_config(run_dir: pathlib.Path) -> dict[str, Any]:
         raise RunError(f"{path}: eval_seeds must be integers")
     config["env_id"] = check_env_id(config["env_id"])
     return config
+
+
+def check_env_config(config: dict[str, Any], env_config: dict[str, Any], run_dir: pathlib.Path):
+    """Raise `RunError` if the run's recorded env config (``config.yml``'s ``env_config``,
+    written by runs of 0.1 on) is invalid or differs from ``env_config``, the config its
+    ``env_kwargs`` make today (a changed library default would change the env it resumes)."""
+    from macpherson_gym.envs.config import EnvConfig
+
+    recorded = config.get("env_config")
+    if recorded is None:
+        return
+    path = run_dir / "config.yml"
+    try:
+        EnvConfig.from_dict(recorded)
+    except (ValueError, TypeError) as exc:
+        raise RunError(f"{path}: env_config is not a valid env config: {exc}") from exc
+    changed = sorted(k for k in set(recorded) | set(env_config)
+                     if recorded.get(k) != env_config.get(k))  # fmt: skip
+    if changed:
+        raise RunError(
+            f"{path}: the env its env_kwargs make today differs from the recorded env_config "
+            f"in {changed} (resume needs the env the run was trained on)"
+        )
 
 
 def read_run(run_dir: pathlib.Path) -> tuple[dict[str, Any], str]:

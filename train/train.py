@@ -158,9 +158,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def check_setup(config: dict[str, Any], hp: cfg.Hyperparams, vec: str, *, new: bool) -> dict:
+def check_setup(
+    config: dict[str, Any], hp: cfg.Hyperparams, vec: str, *, new: bool
+) -> tuple[dict, dict]:
     """Build what training builds, writing no file, and return the env's spaces
-    (:func:`train.runs.spaces_of`).
+    (:func:`train.runs.spaces_of`) and its config as plain data (``EnvConfig.to_dict``).
 
     The env with its options and wrappers, and a first reset; for a ``new`` run also the
     vector env with its normalisation and the model, and the refusal of env options that a
@@ -184,6 +186,7 @@ def check_setup(config: dict[str, Any], hp: cfg.Hyperparams, vec: str, *, new: b
         env = envs.make_env(env_id, env_kwargs, hp.env_wrappers)
         env.reset(seed=envs.train_seed(config["seed"], hp.n_envs))
         spaces = runs.spaces_of(env)
+        env_config = env.unwrapped.config.to_dict()
         layer: Any = env
         while new and isinstance(layer, gym.Wrapper):
             clash = sorted(set(getattr(layer, "options", {})) & set(env_kwargs))
@@ -202,7 +205,7 @@ def check_setup(config: dict[str, Any], hp: cfg.Hyperparams, vec: str, *, new: b
         env.close()
     except (TypeError, AssertionError) as exc:  # a wrapper's or SB3's check of its arguments
         raise runs.RunError(f"invalid settings: {exc}") from exc
-    return spaces
+    return spaces, env_config
 
 
 def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
@@ -242,7 +245,7 @@ def new_run(args: argparse.Namespace) -> tuple[pathlib.Path, dict[str, Any]]:
             "gymnasium": gym.__version__,
         },
     }
-    config["spaces"] = check_setup(config, hp, args.vec, new=True)
+    config["spaces"], config["env_config"] = check_setup(config, hp, args.vec, new=True)
     text = yaml.safe_dump(config, sort_keys=False)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yml").write_text(text)
@@ -370,12 +373,13 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         run_dir = runs.find_run_dir(args.resume)
         config = runs.read_config(run_dir)
         hp = cfg.resolve(ALGOS[config["algo"]], config["hyperparams"])
-        spaces = check_setup(config, hp, args.vec, new=False)
+        spaces, env_config = check_setup(config, hp, args.vec, new=False)
         if config.get("spaces") not in (None, spaces):
             raise runs.RunError(
                 f"the env no longer matches {run_dir / 'config.yml'}: spaces {spaces} != "
                 f"recorded {config['spaces']} (resume needs the env the run was trained on)"
             )
+        runs.check_env_config(config, env_config, run_dir)
         checkpoint = resume_point(args.resume, run_dir, hp, config["algo"])
     else:
         (run_dir, config), checkpoint = new_run(args), None

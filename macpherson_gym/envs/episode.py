@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import threading
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -22,7 +22,10 @@ from . import step_kernel
 from .checks import check_speed
 from .observation import PREVIEW_SCALE_M
 
-__all__ = ["Episode", "EpisodeBatch", "RESET_OPTIONS", "ROAD_DTYPES"]
+if TYPE_CHECKING:
+    from .config import EnvConfig
+
+__all__ = ["Episode", "EpisodeBatch", "RESET_OPTIONS", "ROAD_DTYPES", "info_columns"]
 
 RESET_OPTIONS = ("road", "speed")
 ROAD_DTYPES = ("float64", "float32")
@@ -30,20 +33,25 @@ FAILURE_TRAVEL_FACTOR = 3.0  # travel beyond this many travel limits counts as d
 FAILURE_ACC_MPS2 = 1e4  # [m/s^2] a body acceleration beyond ~1000 g counts as divergence
 
 
-def _config(env, columns: dict[str, int]) -> np.ndarray:
-    """The kernel's ``config`` vector (layout ``step_kernel.CONFIG``) of an env's settings."""
-    act, integ, w = env.actuator, env.integrator, env.weights
+def info_columns(keys: tuple[str, ...]) -> list[int]:
+    """Columns of the step kernel's ``info`` rows holding the info ``keys``."""
+    return [step_kernel.INFO.index(key) for key in keys]
+
+
+def _kernel_config(config: EnvConfig, columns: dict[str, int]) -> np.ndarray:
+    """The kernel's ``config`` vector (layout ``step_kernel.CONFIG``) of an env config."""
+    act, integ, w = config.actuator, config.integrator, config.reward_weights
     values = {
-        "model": env.model.MODEL_ID,
+        "model": config.model_module.MODEL_ID,
         "h": integ.h,
         "substeps": integ.substeps,
         "time_constant_s": act.time_constant_s,
         "force_limit_n": act.force_limit_n,
         "semi_active": float(act.mode == "semi_active"),
         "delay_steps": act.delay_steps,
-        "preview": env.preview,
+        "preview": config.preview,
         "points_per_step": integ.points_per_step,
-        "n_channels": len(env._channels),
+        "n_channels": len(config.channels),
         "w_failure": w.failure,
         "failure_travel_factor": FAILURE_TRAVEL_FACTOR,
         "failure_acc_mps2": FAILURE_ACC_MPS2,
@@ -51,8 +59,8 @@ def _config(env, columns: dict[str, int]) -> np.ndarray:
         **{f"col_{name}": column for name, column in columns.items()},
     }
     values.update({f"w_{name}": getattr(w, name) for name in TERMS})
-    scales = [scale for _, scale in env._channels]
-    indices = [OUTPUTS.index(name) for name, _ in env._channels]
+    scales = [scale for _, scale in config.channels]
+    indices = [OUTPUTS.index(name) for name, _ in config.channels]
     return np.array([float(values[name]) for name in step_kernel.CONFIG] + scales + indices)
 
 
@@ -67,18 +75,12 @@ class Episode(NamedTuple):
     road_zd: np.ndarray
 
 
-#: caps on the road grids, checked before anything is allocated: points per episode (3600 s
-#: at dt = 1 ms and 4 substeps is 28.8 M) and bytes over the whole batch
-MAX_ROAD_POINTS = 2**25
+#: cap on the road grids of a whole batch, checked before anything is allocated (the config
+#: caps one episode's: ``config.MAX_ROAD_POINTS``)
 MAX_BATCH_ROAD_BYTES = 8 * 2**30
 
 
 def _check_road_size(n: int, n_grid: int, itemsize: int) -> None:
-    if n_grid > MAX_ROAD_POINTS:
-        raise ValueError(
-            f"duration_s, dt, substeps and preview give a road grid of {n_grid} points an "
-            f"episode, more than the {MAX_ROAD_POINTS} allowed (raise dt or shorten duration_s)"
-        )
     size = 2 * n * n_grid * itemsize
     if size > MAX_BATCH_ROAD_BYTES:
         raise ValueError(
@@ -93,34 +95,34 @@ class EpisodeBatch:
 
     Parameters
     ----------
-    env : SuspensionEnv
-        Supplies the configuration (model, options, spaces); its own state is not used.
+    config : EnvConfig
+        The envs' configuration.
     n : int
         Number of envs.
     road_dtype : str
         ``"float64"`` (exact) or ``"float32"`` (half the memory; see the vector env docs).
     """
 
-    def __init__(self, env, n: int, road_dtype: str = "float64") -> None:
+    def __init__(self, config: EnvConfig, n: int, road_dtype: str = "float64") -> None:
         check_choice("road_dtype", road_dtype, ROAD_DTYPES)
-        self.env, self.n = env, n
-        n_state = sim_kernel.N_FULL + env.actuator.delay_steps  # full state, delay buffer
-        n_params, n_obs = env.nominal_params.packed.shape[-1], env.observation_space.shape[0]
+        self.config, self.n = config, n
+        n_state = sim_kernel.N_FULL + config.actuator.delay_steps  # full state, delay buffer
+        n_params, n_obs = config.params.packed.shape[-1], len(config.observation_names)
         columns = {"params": n_state, "action": n_state + n_params}
         columns.update({"obs": columns["action"] + 1, "info": columns["action"] + 1 + n_obs})
-        n_grid = sim.road_grid_points(env.integrator, env.max_steps, env.preview)
+        n_grid = sim.road_grid_points(config.integrator, config.max_steps, config.preview)
         _check_road_size(n, n_grid, np.dtype(road_dtype).itemsize)
         self.floats = np.zeros((n, columns["info"] + step_kernel.N_INFO))
         self.ints = np.zeros((n, step_kernel.N_INTS), dtype=np.int64)
         self.road = np.zeros((n, 2, n_grid), dtype=road_dtype)
         self._layout = (n_state, columns)
         self._bind_views()
-        self.packed[:] = env.nominal_params.packed
-        self.params: list[Any] = [env.nominal_params] * n
+        self.packed[:] = config.params.packed
+        self.params: list[Any] = [config.params] * n
         self.roads: list[Any] = [None] * n
         self.speeds = np.zeros(n)
         #: Arguments of the step kernels, in order.
-        self.kernel_args = (_config(env, columns), self.floats, self.ints, self.road)
+        self.kernel_args = (_kernel_config(config, columns), self.floats, self.ints, self.road)
 
     def _bind_views(self) -> None:
         """Named views of the kernel's arrays (see step_kernel)."""
@@ -154,25 +156,24 @@ class EpisodeBatch:
         Every check (options, road length) is made here, so :meth:`commit` cannot fail: the
         vector env draws all the episodes of a reset before it commits any.
         """
-        env = self.env
+        config = self.config
         options = dict(options or {})
         reject_unknown("reset option", options, RESET_OPTIONS)
-        road = road_from_spec(options.get("road", env.road), "options['road']")
-        lo, hi = check_speed(options.get("speed", env.speed), "options['speed']")
+        road = road_from_spec(options.get("road", config.road), "options['road']")
+        lo, hi = check_speed(options.get("speed", config.speed), "options['speed']")
         speed = float(rng.uniform(lo, hi)) if hi > lo else lo
-        nominal = env.nominal_params
-        scaled = {k: getattr(nominal, k) * rng.uniform(*r) for k, r in env.randomize.items()}
+        nominal = config.params
+        scaled = {k: getattr(nominal, k) * rng.uniform(*r) for k, r in config.randomize}
         params = nominal.replace(**scaled) if scaled else nominal
-        integ, n_steps = env.integrator, env.max_steps
+        integ, n_steps, preview = config.integrator, config.max_steps, config.preview
         if np.isfinite(road.length_m):
-            n_steps = min(n_steps, int(road.length_m / (speed * integ.dt)) - env.preview)
+            n_steps = min(n_steps, int(road.length_m / (speed * integ.dt)) - preview)
             if n_steps < 1:
                 raise ValueError(
                     f"road is too short: {road.length_m} m at {speed} m/s gives no control step"
                 )
-        if hasattr(road, "sample"):
-            road = road.sample(rng, (n_steps + env.preview) * speed * integ.dt)
-        n_points = sim.road_grid_points(integ, n_steps, env.preview)
+        road = road.sample(rng, (n_steps + preview) * speed * integ.dt)  # this episode's
+        n_points = sim.road_grid_points(integ, n_steps, preview)
         x_m = np.arange(n_points) * (0.5 * speed * integ.h)
         z, slope = road.realize(x_m, speed, rng, 2.0 * integ.h)
         # in the batch's road dtype (the rounding of the assignment into it) and grid length

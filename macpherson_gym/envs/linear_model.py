@@ -8,14 +8,15 @@ ISO 8608 roads at constant speed, and the passive car is asymptotically stable i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.linalg import expm
 
-from ..actuator import ActuatorConfig
-from ..models.contract import SuspensionModel
 from ..rewards import ACTION, TERM_TABLE, RewardWeights
-from ..sim import Integrator
+
+if TYPE_CHECKING:
+    from .config import EnvConfig
 
 __all__ = ["LinearModel", "build_linear_model", "zoh"]
 
@@ -101,16 +102,23 @@ def zoh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     return phi[:n, :n], phi[:n, n:]
 
 
-def build_linear_model(
-    model: SuspensionModel,
-    params,
-    actuator: ActuatorConfig,
-    integrator: Integrator,
-    weights: RewardWeights,
-    obs_channels,
-    has_camber: bool,
-) -> LinearModel:
-    """Linear model of an env; see :class:`LinearModel`."""
+def build_linear_model(config: EnvConfig, params: Any = None) -> LinearModel:
+    """Linear model of an env's config (see :class:`LinearModel`).
+
+    Parameters
+    ----------
+    config : EnvConfig
+        The env's configuration (model, actuator, integrator, reward weights, observation).
+    params : optional
+        The model parameters to linearise at (e.g. an episode's drawn ones); the config's.
+    """
+    model, actuator, integrator = config.model_module, config.actuator, config.integrator
+    weights, obs_channels, has_camber = (
+        config.reward_weights,
+        config.channels,
+        config.entry.has_camber,
+    )
+    params = config.params if params is None else params
     a_m, b_m, e_m, c_m, d_m = model.linearize(params)
     n_q = model.VERTICAL_SHIFT.size
     shift = np.concatenate([model.VERTICAL_SHIFT, np.zeros(n_q)])

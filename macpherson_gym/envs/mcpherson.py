@@ -2,20 +2,10 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
-
-from ..models import mcpherson
-from ..models.contract import SuspensionModel
-from ..rewards import RewardWeights
+from .defaults import MCPHERSON_WEIGHTS
 from .suspension_env import SuspensionEnv
 
 __all__ = ["McPhersonEnv", "MCPHERSON_WEIGHTS"]
-
-#: Default reward weights (v0), the output of
-#: ``python -m benchmarks.calibrate_rewards --env macpherson_gym/McPherson-v0``.
-MCPHERSON_WEIGHTS = RewardWeights(
-    comfort=1.0, handling=34.8, camber=0.607, travel=7.95, effort=0.577, bump_stop=0.577
-)
 
 
 class McPhersonEnv(SuspensionEnv):
@@ -112,8 +102,4 @@ class McPhersonEnv(SuspensionEnv):
     - v0: initial release.
     """
 
-    model: ClassVar[SuspensionModel] = mcpherson
-    default_preset = "ride"
-    default_weights = MCPHERSON_WEIGHTS
-    has_camber = True
-    info_extra = ("camber_deg", "track_change_m")
+    model_name = "mcpherson"  # its defaults: .defaults.ENV_MODELS

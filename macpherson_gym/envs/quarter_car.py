@@ -2,20 +2,10 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
-
-from ..models import quarter_car
-from ..models.contract import SuspensionModel
-from ..rewards import RewardWeights
+from .defaults import QUARTER_CAR_WEIGHTS
 from .suspension_env import SuspensionEnv
 
 __all__ = ["QuarterCarEnv", "QUARTER_CAR_WEIGHTS"]
-
-#: Default reward weights (v0), the output of
-#: ``python -m benchmarks.calibrate_rewards --env macpherson_gym/QuarterCar-v0``.
-QUARTER_CAR_WEIGHTS = RewardWeights(
-    comfort=1.0, handling=40.0, camber=0.0, travel=14.0, effort=0.896, bump_stop=0.896
-)
 
 
 class QuarterCarEnv(SuspensionEnv):
@@ -99,7 +89,9 @@ class QuarterCarEnv(SuspensionEnv):
 
     ## Arguments
     ``gym.make("macpherson_gym/QuarterCar-v0", **options)``, keyword options only (unknown
-    options raise ``ValueError``):
+    options raise ``ValueError``), checked together when the env is made; they make its
+    ``env.unwrapped.config`` (:class:`~macpherson_gym.envs.config.EnvConfig`), the whole
+    configuration as a frozen value (``to_dict``/``from_dict``):
 
     | Option             | Default             | Meaning                                         |
     |--------------------|---------------------|-------------------------------------------------|
@@ -118,6 +110,7 @@ class QuarterCarEnv(SuspensionEnv):
     | ``randomize``      | None                | ``{"ms": (0.9, 1.3), ...}``: per-episode factors|
     | ``render_mode``    | None                | ``"rgb_array"`` (front view) or ``"human"``     |
     | ``info_loads``     | False               | McPherson-v0 only: component loads in ``info``  |
+    | ``config``         | None                | an ``EnvConfig``, instead of all the others     |
 
     Classes: :class:`~macpherson_gym.models.quarter_car.QuarterCarParams`,
     :class:`~macpherson_gym.actuator.ActuatorConfig`, :mod:`~macpherson_gym.road_spec`.
@@ -129,7 +122,4 @@ class QuarterCarEnv(SuspensionEnv):
     - v0: initial release.
     """
 
-    model: ClassVar[SuspensionModel] = quarter_car
-    default_preset = "swift"
-    default_weights = QUARTER_CAR_WEIGHTS
-    has_camber = False
+    model_name = "quarter_car"  # its defaults: .defaults.ENV_MODELS

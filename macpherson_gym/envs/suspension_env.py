@@ -9,6 +9,7 @@ for N envs, which computes actuator, RK4, outputs, failure check, observation an
 
 from __future__ import annotations
 
+import dataclasses
 import operator
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -16,166 +17,149 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
-from .. import sim
-from .._validation import check_choice, check_range, reject_unknown
-from ..actuator import make_actuator
+from .._validation import check_range, reject_unknown
+from ..actuator import ActuatorConfig
 from ..models.contract import SuspensionModel
 from ..models.kernel_support import OUTPUTS
 from ..models.model_kernel import ROW_OUTPUTS, evaluate_rows
-from ..rewards import TERMS, RewardWeights, make_weights
-from ..road_spec import road_from_spec
-from ..roads import Mix, Road, check_grid
+from ..rewards import TERMS, RewardWeights
+from ..roads import Road
+from ..sim import Integrator
 from ..sim_kernel import N_FULL
-from .checks import check_action, check_randomize, check_speed
-from .episode import FAILURE_ACC_MPS2, FAILURE_TRAVEL_FACTOR, RESET_OPTIONS, EpisodeBatch
-from .observation import channels, observation_names
-from .step_kernel import I_FAILURE, I_TRUNCATED, INFO, PAST_END, STEP, TERM_COLUMNS, step_serial
+from .checks import check_action
+from .config import RENDER_MODES, EnvConfig
+from .defaults import ENV_MODELS
+from .episode import EpisodeBatch, info_columns
+from .step_kernel import I_FAILURE, I_TRUNCATED, PAST_END, STEP, TERM_COLUMNS, step_serial
 
 if TYPE_CHECKING:
     from ..render import Viewer
     from .linear_model import LinearModel
 
-__all__ = [
-    "SuspensionEnv",
-    "INFO_KEYS",
-    "info_indices",
-    "RESET_OPTIONS",  # re-exported from .episode
-    "FAILURE_TRAVEL_FACTOR",
-    "FAILURE_ACC_MPS2",
-]
-INFO_KEYS = (
-    "body_disp_m",
-    "body_acc_mps2",
-    "wheel_disp_m",
-    "suspension_travel_m",
-    "tyre_force_n",
-    "dynamic_tyre_load_n",
-    "actuator_force_n",
-    "road_height_m",
-)
+__all__ = ["SuspensionEnv", "env_attributes"]
 
 
-def info_indices(keys: tuple[str, ...]) -> list[int]:
-    """Columns of the step kernel's ``info`` rows holding the info ``keys``."""
-    return [INFO.index(key) for key in keys]
+def env_attributes(config: EnvConfig) -> dict[str, Any]:
+    """The env's public attributes that restate its config (its shortcuts to the fields)."""
+    return {
+        "nominal_params": config.params,
+        "road": config.road,
+        "speed": config.speed,
+        "integrator": config.integrator,
+        "duration_s": config.duration_s,
+        "max_steps": config.max_steps,
+        "actuator": config.actuator,
+        "observation_mode": config.observation,
+        "observation_names": config.observation_names,
+        "preview": config.preview,
+        "sensor_noise": config.sensor_noise,
+        "weights": config.reward_weights,
+        "randomize": dict(config.randomize),
+        "info_loads": config.info_loads,
+    }
 
 
 class SuspensionEnv(gym.Env):
-    """Base class: see :class:`~macpherson_gym.envs.QuarterCarEnv` for the documentation."""
+    """Base class: see :class:`~macpherson_gym.envs.QuarterCarEnv` for the documentation.
+
+    Built from the ``gym.make`` options (checked by :class:`~.config.EnvConfig`), or from a
+    ready config alone: ``gym.make(id, config=config)``. ``config`` is the whole
+    configuration; the attributes of :func:`env_attributes` restate its fields. ``batch`` is
+    the episode's :class:`~.episode.EpisodeBatch` (a batch of one: the kernel's arrays, for
+    profiling and tools; writing to it changes the episode).
+    """
 
     _viewer: Viewer | None  # set by the first render() in "human" mode
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
+    config: EnvConfig
+    params: Any  # the current episode's model parameters (randomised)
+    # shortcuts to the config's fields (env_attributes)
+    nominal_params: Any
+    road: Road
+    speed: tuple[float, float]
+    integrator: Integrator
+    duration_s: float
+    max_steps: int
+    actuator: ActuatorConfig
+    observation_mode: str
+    observation_names: tuple[str, ...]
+    preview: int
+    sensor_noise: float
+    weights: RewardWeights
+    randomize: dict[str, tuple[float, float]]
+    info_loads: bool
+    metadata: dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 100}
+    #: the model's name in :data:`.defaults.ENV_MODELS`; a subclass sets it, and the
+    #: attributes below are set from the model's entry there
+    model_name: ClassVar[str]
     model: ClassVar[SuspensionModel]  # the model contract (models.contract)
     default_preset: ClassVar[str]
     default_weights: ClassVar[RewardWeights]
-    has_camber: ClassVar[bool] = False
-    info_extra: ClassVar[tuple[str, ...]] = ()
+    has_camber: ClassVar[bool]
+    info_extra: ClassVar[tuple[str, ...]]
 
-    def __init__(
-        self,
-        *,
-        preset: str | None = None,
-        params: Any = None,
-        road: Road | Mapping[str, Any] | None = None,
-        speed: float | tuple[float, float] = (10.0, 30.0),
-        dt: float = 0.01,
-        substeps: int = 4,
-        duration_s: float = 10.0,
-        actuator: Any = None,
-        observation: str = "state",
-        preview: int = 0,
-        sensor_noise: float = 0.0,
-        reward_weights: Any = None,
-        randomize: Mapping[str, tuple[float, float]] | None = None,
-        render_mode: str | None = None,
-        info_loads: bool = False,
-        **unknown: Any,
-    ) -> None:
-        if unknown:
-            reject_unknown("env option", unknown, self._option_names())
-        self.nominal_params = self._resolve_params(preset, params)
-        self.road = road_from_spec(road) if road is not None else Mix()
-        self.speed = check_speed(speed, "speed")
-        self.integrator = sim.Integrator(dt=dt, substeps=substeps)
-        check_range("duration_s", duration_s, dt, 3600.0)
-        self.duration_s = float(duration_s)
-        self.max_steps = int(round(duration_s / dt))
-        self.actuator = make_actuator(actuator)
-        check_choice("observation", observation, ("state", "sensors"))
-        self.observation_mode = observation
-        if not isinstance(preview, (int, np.integer)) or isinstance(preview, bool):
-            raise ValueError(f"preview must be an integer in [0, 1000], got {preview!r}")
-        check_range("preview", preview, 0, 1000)
-        self.preview = int(preview)
-        check_range("sensor_noise", sensor_noise, 0.0, 10.0)
-        if sensor_noise and observation != "sensors":
-            raise ValueError("sensor_noise needs observation='sensors' (the state observation is "
-                             f"exact), got sensor_noise={sensor_noise!r}")  # fmt: skip
-        self.sensor_noise = float(sensor_noise)
-        self.weights = make_weights(reward_weights, self.default_weights)
-        self.randomize = check_randomize(randomize, self.nominal_params)
-        if render_mode is not None:
-            check_choice("render_mode", render_mode, self.metadata["render_modes"])
-        self.render_mode = render_mode
-        if not isinstance(info_loads, bool):
-            raise ValueError(f"info_loads must be True or False, got {info_loads!r}")
-        if info_loads and not self.has_camber:
-            raise ValueError("info_loads is available for McPherson-v0 only (component loads)")
-        self.info_loads = info_loads
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        entry = ENV_MODELS[cls.model_name]
+        cls.model, cls.default_preset, cls.default_weights = (
+            entry.module, entry.default_preset, entry.default_weights
+        )  # fmt: skip
+        cls.has_camber, cls.info_extra = entry.has_camber, entry.info_extra
 
-        self._channels = channels(
-            observation, self.has_camber, self.nominal_params, self.actuator.force_limit_n
-        )
-        self.observation_names = observation_names(
-            self._channels, self.actuator.delay_steps, self.preview
-        )
-        n_obs = len(self.observation_names)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
-        self.params = self.nominal_params
-        self._batch = EpisodeBatch(self, 1)
-        n_grid = self._batch.road.shape[-1]  # the slowest speed gives the finest road grid
-        check_grid(self.road, 0.5 * self.speed[0] * self.integrator.h, n_grid)
+    def __init__(self, config: EnvConfig | None = None, **options: Any) -> None:
+        self.config = config = self.make_config(config, **options)
+        self.__dict__.update(env_attributes(config))
+        self.render_mode = config.render_mode
+        self.observation_space = config.observation_space()
+        self.action_space = config.action_space()
+        self.params = config.params
+        self.batch = EpisodeBatch(config, 1)
         self._bind_rows()
-        self._info_keys = INFO_KEYS + self.info_extra
-        self._pick_info = operator.itemgetter(*info_indices(self._info_keys))
-        self._noisy = bool(self.sensor_noise) and observation == "sensors"
+        self._info_keys = config.info_keys
+        self._pick_info = operator.itemgetter(*info_columns(self._info_keys))
+        self._noisy, self._n_channels = config.noisy, len(config.channels)
         self._active = False  # an episode is running (reset done, no failure since)
-        self._last_obs = np.zeros(n_obs, np.float32)
+        self._last_obs = np.zeros(self.observation_space.shape, np.float32)
+
+    @classmethod
+    def make_config(cls, config: EnvConfig | None = None, **options: Any) -> EnvConfig:
+        """The config of ``cls(config, **options)``: ``config`` itself, or one built from
+        the options (:class:`~.config.EnvConfig`'s fields, and ``preset``, but ``model``)."""
+        if config is None:
+            reject_unknown("env option", options, cls.option_names())
+            return EnvConfig(cls.model_name, **options)
+        if options:
+            raise ValueError(
+                f"give config or options, not both (got config and {sorted(options)}); "
+                "dataclasses.replace(config, ...) changes a config"
+            )
+        if not isinstance(config, EnvConfig):
+            raise ValueError(f"config must be an EnvConfig, got {type(config).__name__}")
+        if config.model != cls.model_name:
+            raise ValueError(
+                f"config.model must be {cls.model_name!r} for {cls.__name__}, got {config.model!r}"
+            )
+        return config
+
+    @staticmethod
+    def option_names() -> tuple[str, ...]:
+        """The names of the env options (``gym.make`` keyword arguments but ``config``)."""
+        return ("preset", *(f.name for f in dataclasses.fields(EnvConfig) if f.name != "model"))
 
     def _bind_rows(self) -> None:
         # this env's rows of the kernel's arrays (views), bound once for a lean step()
-        self._kernel_args = self._batch.kernel_args
-        self._actions, self._ints_row = self._batch.actions, self._batch.ints[0]
-        self._info_row, self._obs_row = self._batch.info[0], self._batch.obs[0]
+        self._kernel_args = self.batch.kernel_args
+        self._actions, self._ints_row = self.batch.actions, self.batch.ints[0]
+        self._info_row, self._obs_row = self.batch.info[0], self.batch.obs[0]
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # copy.deepcopy and pickle: rebind the row views to the copy's own arrays
         self.__dict__.update(state)
         self._bind_rows()
 
-    # ------------------------------------------------------------------ configuration
-    @classmethod
-    def _option_names(cls) -> tuple[str, ...]:
-        import inspect
-
-        sig = inspect.signature(SuspensionEnv.__init__)
-        return tuple(n for n, p in sig.parameters.items() if p.kind == p.KEYWORD_ONLY)
-
-    def _resolve_params(self, preset: str | None, params: Any) -> Any:
-        if preset is not None and params is not None:
-            raise ValueError("give either preset or params, not both")
-        if params is None:
-            return self.model.preset(preset or self.default_preset)
-        expected = type(self.model.preset(self.default_preset))
-        if not isinstance(params, expected):
-            raise ValueError(f"params must be a {expected.__name__}, got {type(params).__name__}")
-        return params
-
     # ------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        batch = self._batch
+        batch = self.batch
         batch.start(0, self.np_random, options)
         self.params = batch.params[0]
         step_serial(*self._kernel_args)
@@ -198,7 +182,7 @@ class SuspensionEnv(gym.Env):
         if counts[I_FAILURE]:
             self._active = False  # the episode is over: step() now needs reset()
             penalty = -self.weights.failure
-            info = {"failure": self._batch.failure_reason(0), "reward_terms": {"failure": penalty}}
+            info = {"failure": self.batch.failure_reason(0), "reward_terms": {"failure": penalty}}
             return self._last_obs, penalty, True, truncated, info
         values = self._info_row.tolist()
         info = self._info(values)
@@ -214,7 +198,7 @@ class SuspensionEnv(gym.Env):
         x = self.get_state()["x"]
         out = self._outputs(x, self._k)
         i = self._k * self.integrator.points_per_step
-        zd = float(self._batch.road_zd[0, i])
+        zd = float(self.batch.road_zd[0, i])
         loads = component_loads(x[:-1], out["actuator_force_n"], out["road_height_m"], zd,
                                 self.params)  # fmt: skip
         return {k: float(v) for k, v in loads.items()}
@@ -227,7 +211,7 @@ class SuspensionEnv(gym.Env):
         """The observation the last kernel call wrote, plus sensor noise, as float32."""
         obs = self._obs_row
         if self._noisy:
-            n_ch = len(self._channels)
+            n_ch = self._n_channels
             obs[:n_ch] += self.sensor_noise * self.np_random.standard_normal(n_ch)
         self._last_obs = obs.astype(np.float32)
         return self._last_obs
@@ -236,7 +220,7 @@ class SuspensionEnv(gym.Env):
         """Every output (``kernel_support.OUTPUTS``) and the road height of full state ``x`` at
         control step ``k`` of the current episode (the kernel's values, for tests and tools)."""
         i = k * self.integrator.points_per_step
-        z, zd = float(self._batch.road_z[0, i]), float(self._batch.road_zd[0, i])
+        z, zd = float(self.batch.road_z[0, i]), float(self.batch.road_zd[0, i])
         semi = self.actuator.mode == "semi_active"
         x = np.asarray(x, dtype=float)
         rows = evaluate_rows(self.model.MODEL_ID, self.params.packed, x[:-1], x[-1], z, zd, semi)
@@ -247,14 +231,14 @@ class SuspensionEnv(gym.Env):
     @property
     def _k(self) -> int:
         """Control steps taken in the current episode."""
-        return int(self._batch.counters[0, 0])
+        return int(self.batch.counters[0, 0])
 
     # ------------------------------------------------------------------ state access
     def get_state(self) -> dict[str, Any]:
         """Copy of the simulation state within the current episode (for MPC, search, tests)."""
         if not self._active:
             raise RuntimeError("call reset() before get_state()")
-        state = self._batch.state[0]
+        state = self.batch.state[0]
         return {"x": state[:N_FULL].copy(), "delay_buffer": state[N_FULL:].copy(), "step": self._k}
 
     def set_state(self, state: Mapping[str, Any]) -> None:
@@ -262,7 +246,7 @@ class SuspensionEnv(gym.Env):
         if not self._active:
             raise RuntimeError("call reset() before set_state()")
         reject_unknown("state key", state, ("x", "delay_buffer", "step"))
-        row, counters = self._batch.state[0], self._batch.counters[0]
+        row, counters = self.batch.state[0], self.batch.counters[0]
         x = np.asarray(state["x"], dtype=float)
         if x.shape != (N_FULL,) or not np.all(np.isfinite(x)):
             raise ValueError(f"state['x'] must be finite with shape ({N_FULL},)")
@@ -285,8 +269,8 @@ class SuspensionEnv(gym.Env):
         if getattr(self, "_renderer", None) is None:
             self._renderer = Renderer(self.model.__name__.rsplit(".", 1)[-1])
         i = self._k * self.integrator.points_per_step
-        road_z = self._batch.road_z[0]
-        spacing = 0.5 * float(self._batch.speeds[0]) * self.integrator.h
+        road_z = self.batch.road_z[0]
+        spacing = 0.5 * float(self.batch.speeds[0]) * self.integrator.h
         rgb = self._renderer.frame(self.params, self.get_state()["x"], float(road_z[i]),
                                    road_window(road_z, spacing, i),
                                    time_s=self._k * self.integrator.dt)  # fmt: skip
@@ -309,7 +293,4 @@ class SuspensionEnv(gym.Env):
         """Linearisation of exactly what is simulated (see :class:`LinearModel`)."""
         from .linear_model import build_linear_model  # scipy only when asked for (import time)
 
-        return build_linear_model(
-            self.model, self.params, self.actuator, self.integrator, self.weights,
-            self._channels, self.has_camber,
-        )  # fmt: skip
+        return build_linear_model(self.config, self.params)

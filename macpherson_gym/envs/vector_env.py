@@ -33,6 +33,10 @@ calls take turns; each uses all of numba's threads anyway), with the same number
 Copies: ``copy.deepcopy`` and ``pickle`` give an independent vector env that continues exactly as
 the original would (the threads that draw episodes are not copied; the copy starts its own).
 
+Configuration: ``config`` is the :class:`~.config.EnvConfig` the options make, equal to the
+single env's for the same options; ``batch`` the :class:`~.episode.EpisodeBatch` (the kernel's
+arrays, for profiling and tools).
+
 Options: those of the single env (same names and validation), plus ``road_dtype``:
 ``"float64"`` (default) stores the realised roads exactly; ``"float32"`` halves their memory
 (``n_steps * 2 * substeps + 1`` points per env and array: 128 KB per env in float64 at the
@@ -62,7 +66,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor, wait
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numba
 import numpy as np
@@ -72,12 +76,15 @@ from gymnasium.vector.utils import batch_space
 
 from .._validation import check_range
 from .checks import check_actions
-from .episode import Episode, EpisodeBatch
+from .episode import Episode, EpisodeBatch, info_columns
 from .mcpherson import McPhersonEnv
 from .quarter_car import QuarterCarEnv
 from .step_kernel import SKIP
-from .suspension_env import SuspensionEnv, info_indices
+from .suspension_env import SuspensionEnv, env_attributes
 from .vector_infos import sync_infos
+
+if TYPE_CHECKING:
+    from .linear_model import LinearModel
 
 __all__ = ["SuspensionVectorEnv", "McPhersonVectorEnv", "QuarterCarVectorEnv"]
 
@@ -107,17 +114,20 @@ class SuspensionVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         check_range("num_envs", num_envs, 1, 10_000_000)
         self.num_envs = int(num_envs)
-        if options.get("info_loads"):
+        #: The configuration, as the single env's (``gym.make`` with the same options).
+        self.config = config = self.env_class.make_config(**options)
+        if config.info_loads:
             raise ValueError("info_loads is available in the single env only (the vector env's "
                              "infos hold no component loads); use gym.make")  # fmt: skip
-        #: The configuration: a single env built with the same options (its state is unused).
-        self.env = self.env_class(**options)
+        if config.render_mode is not None:
+            raise ValueError("the vector env does not render (render_modes is empty); "
+                             f"got render_mode={config.render_mode!r}")  # fmt: skip
         self.render_mode = None
-        self.single_observation_space = self.env.observation_space
-        self.single_action_space = self.env.action_space
+        self.single_observation_space = config.observation_space()
+        self.single_action_space = config.action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._batch = EpisodeBatch(self.env, self.num_envs, road_dtype)
+        self.batch = EpisodeBatch(config, self.num_envs, road_dtype)
         self._parallel = self.num_envs >= PARALLEL_MIN_ENVS if parallel is None else bool(parallel)
         if self._parallel:
             _prefer_sleeping_threads()
@@ -126,8 +136,8 @@ class SuspensionVectorEnv(VectorEnv):
         self._started = False
         self._pool: ThreadPoolExecutor | None = None
         self._pool_size = int(_NUMBA_CONFIG.NUMBA_NUM_THREADS)
-        self._info_keys = self.env._info_keys
-        self._info_columns = info_indices(self._info_keys)
+        self._info_keys = config.info_keys
+        self._info_columns = info_columns(self._info_keys)
 
     # ------------------------------------------------------------------ randomness
     # per env, where VectorEnv has one generator (as SyncVectorEnv's get_attr("np_random") gives)
@@ -187,9 +197,9 @@ class SuspensionVectorEnv(VectorEnv):
         if len(seeds) != len(envs) or len(options) != len(envs):
             raise ValueError(f"give one seed and one options dict per env ({len(envs)} envs)")
         drawn = self._draw_episodes(envs, seeds, options)
-        self._batch.mode[:] = SKIP
+        self.batch.mode[:] = SKIP
         self._commit(envs, drawn)
-        self._batch.run(self._parallel)
+        self.batch.run(self._parallel)
         self._autoreset[envs] = False
         self._add_noise(envs)
         self._started = True
@@ -211,7 +221,7 @@ class SuspensionVectorEnv(VectorEnv):
             )
         envs = np.flatnonzero(mask)
         self.start_envs(envs, [seeds[i] for i in envs], options or None)
-        return self._batch.obs.astype(np.float32), self._infos(mask, np.zeros_like(mask), None)
+        return self.batch.obs.astype(np.float32), self._infos(mask, np.zeros_like(mask), None)
 
     def step(self, actions):
         """Step every env (autoresetting those that ended on the last step)."""
@@ -223,7 +233,7 @@ class SuspensionVectorEnv(VectorEnv):
         """:meth:`step` without building ``infos``: ``(obs, rewards, terminated, truncated)``."""
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        batch = self._batch
+        batch = self.batch
         a = check_actions(actions, self.num_envs)
         restart = self._autoreset
         if not np.all(np.isfinite(a[~restart])):
@@ -232,11 +242,11 @@ class SuspensionVectorEnv(VectorEnv):
         drawn = self._draw_episodes(envs, [None] * len(envs), [None] * len(envs))
         np.clip(a, -1.0, 1.0, out=batch.actions)
         self._commit(envs, drawn)
-        self._batch.run(self._parallel)
+        self.batch.run(self._parallel)
         failed = batch.flags[:, 0] > 0
         truncated = batch.flags[:, 1] > 0
         rewards = batch.info[:, 0].copy()
-        rewards[failed] = -self.env.weights.failure
+        rewards[failed] = -self.config.reward_weights.failure
         self._add_noise(np.flatnonzero(~failed))
         self._autoreset = failed | truncated
         return batch.obs.astype(np.float32), rewards, failed, truncated
@@ -259,7 +269,7 @@ class SuspensionVectorEnv(VectorEnv):
         generators = [made[i] if i in made else self._generator(i) for i in envs]
         kept = [rng for i, rng in zip(envs, generators, strict=True) if i not in made]
         saved = [rng.bit_generator.state for rng in kept]
-        draw = self._batch.draw
+        draw = self.batch.draw
         futures: list[Future[Episode]] = []
         try:
             if len(envs) < THREADED_STARTS_MIN or self._pool_size < 2:
@@ -287,7 +297,7 @@ class SuspensionVectorEnv(VectorEnv):
         made, episodes = drawn
         for i, rng in made.items():
             self._generators[i] = rng
-        commit = self._batch.commit
+        commit = self.batch.commit
         for i, episode in zip(envs, episodes, strict=True):
             commit(i, episode)
 
@@ -305,27 +315,47 @@ class SuspensionVectorEnv(VectorEnv):
 
     def _add_noise(self, envs) -> None:
         """Sensor noise on the observations just computed for ``envs`` (their own generators)."""
-        env = self.env
-        if not env._noisy:
+        config = self.config
+        if not config.noisy:
             return
-        n_ch = len(env._channels)
+        n_ch = len(config.channels)
         for i in envs:
             noise = self._generator(i).standard_normal(n_ch)
-            self._batch.obs[i, :n_ch] += env.sensor_noise * noise
+            self.batch.obs[i, :n_ch] += config.sensor_noise * noise
 
     def _infos(self, started, stepped, failed) -> dict[str, Any]:
-        penalty = -self.env.weights.failure
+        penalty = -self.config.reward_weights.failure
         keys = (self._info_keys, self._info_columns)
-        return sync_infos(self._batch, keys, penalty, started, stepped, failed)
+        return sync_infos(self.batch, keys, penalty, started, stepped, failed)
 
     # ------------------------------------------------------------------ access
+    def observations(self) -> np.ndarray:
+        """The envs' current observations, shape ``(num_envs, n_obs)`` float32 (a copy)."""
+        return self.batch.obs.astype(np.float32)
+
+    def linear_model(self, env: int | None = None) -> LinearModel:
+        """The linearisation of env ``env``'s episode (its drawn parameters), or of the nominal
+        car (None), as the single env's ``linear_model()``."""
+        from .linear_model import build_linear_model  # scipy only when asked for (import time)
+
+        params = None if env is None else self.batch.params[int(env)]
+        return build_linear_model(self.config, params)
+
     def get_attr(self, name: str) -> tuple[Any, ...]:
-        """Attribute ``name`` of every env (``params``, ``np_random``: per env; others shared)."""
+        """Attribute ``name`` of every env, as the single envs have them: ``params`` and
+        ``np_random`` per env; ``config``, the shortcuts to its fields
+        (:func:`.suspension_env.env_attributes`) and the spaces shared."""
         if name == "params":
-            return tuple(self._batch.params)
+            return tuple(self.batch.params)
         if name == "np_random":
             return self.np_random
-        return (getattr(self.env, name),) * self.num_envs
+        shared = env_attributes(self.config)
+        shared.update(config=self.config, render_mode=None, model=self.env_class.model,
+                      observation_space=self.single_observation_space,
+                      action_space=self.single_action_space)  # fmt: skip
+        if name not in shared:
+            raise AttributeError(f"the suspension envs have no shared attribute {name!r}")
+        return (shared[name],) * self.num_envs
 
 
 def _prefer_sleeping_threads() -> None:

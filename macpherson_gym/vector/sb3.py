@@ -64,7 +64,7 @@ class SB3VecEnv(VecEnv):
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        return self.venv._batch.obs.astype(np.float32)
+        return self.venv.observations()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
@@ -81,7 +81,7 @@ class SB3VecEnv(VecEnv):
             for i in ended:
                 infos[i]["terminal_observation"] = obs[i].copy()
             self.venv.start_envs(ended)  # SB3 resets in the same step
-            obs[ended] = self.venv._batch.obs[ended]
+            obs[ended] = self.venv.observations()[ended]
         return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:
@@ -92,16 +92,20 @@ class SB3VecEnv(VecEnv):
         return [values[i] for i in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        """Set an attribute of the shared configuration (all envs at once only)."""
-        if sorted(self._get_indices(indices)) != list(range(self.num_envs)):
-            raise ValueError("the batched envs share one configuration: set attributes of all")
-        setattr(self.venv.env, attr_name, value)
+        """Refused: the batched envs share one frozen configuration (``venv.config``)."""
+        raise ValueError(
+            f"cannot set {attr_name!r}: the batched envs share one frozen EnvConfig; build a new "
+            "env with dataclasses.replace(venv.config, ...)"
+        )
 
     def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None,
                    **method_kwargs) -> list[Any]:  # fmt: skip
-        """Call a method of the shared configuration env (e.g. ``linear_model``) once per env."""
-        method = getattr(self.venv.env, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+        """``linear_model``, once per env (each at its episode's parameters)."""
+        if method_name != "linear_model":
+            raise AttributeError(f"the batched envs have no method {method_name!r} to call "
+                                 "(only 'linear_model')")  # fmt: skip
+        indices = self._get_indices(indices)
+        return [self.venv.linear_model(i, *method_args, **method_kwargs) for i in indices]
 
     def env_is_wrapped(
         self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None

@@ -1,6 +1,5 @@
 """The env docstrings' tables list what the envs take and give."""
 
-import inspect
 import re
 
 import pytest
@@ -23,11 +22,7 @@ def _table_column(doc: str, section: str) -> list[str]:
 
 
 def test_arguments_table_lists_every_option():
-    options = [
-        name
-        for name, p in inspect.signature(SuspensionEnv.__init__).parameters.items()
-        if p.kind is p.KEYWORD_ONLY
-    ]
+    options = [*SuspensionEnv.option_names(), "config"]
     assert _table_column(QuarterCarEnv.__doc__, "Arguments") == options
 
 

@@ -242,7 +242,7 @@ def test_quarter_car_model_equals_the_one_written_from_its_physics(preset, actua
 
 
 def _road_height(env, k):
-    return env.unwrapped._batch.road_z[0, k * env.unwrapped.integrator.points_per_step]
+    return env.unwrapped.batch.road_z[0, k * env.unwrapped.integrator.points_per_step]
 
 
 @pytest.mark.parametrize("actuator", ACTUATORS, ids=["lag", "ideal", "delay"])
@@ -301,7 +301,7 @@ def test_one_step_error_on_an_iso_road_is_bounded_by_the_road_velocity_variation
     for k in range(200):
         u = rng.uniform(-0.0005, 0.0005)  # as above: RK4's error on the force stays < 1e-8
         env.step(np.array([u]))
-        zd = core._batch.road_zd[0, k * pps : (k + 1) * pps + 1]  # the rates RK4 reads
+        zd = core.batch.road_zd[0, k * pps : (k + 1) * pps + 1]  # the rates RK4 reads
         w_mean = (_road_height(env, k + 1) - _road_height(env, k)) / dt
         x_pred = lm.ad @ x + lm.bd[:, 0] * u + lm.ed[:, 0] * w_mean
         x = _discrete_state(env)

@@ -184,7 +184,7 @@ def test_float32_roads_stay_close_to_the_exact_grid(env_id):
     n, kwargs = 4, {"road": ISO8608("C"), "speed": 20.0}
     exact = gym.make_vec(env_id, num_envs=n, **kwargs)
     compact = gym.make_vec(env_id, num_envs=n, road_dtype="float32", **kwargs)
-    assert compact.unwrapped._batch.road_z.nbytes * 2 == exact.unwrapped._batch.road_z.nbytes
+    assert compact.unwrapped.batch.road_z.nbytes * 2 == exact.unwrapped.batch.road_z.nbytes
     a, _ = exact.reset(seed=2)
     b, _ = compact.reset(seed=2)
     actions = 0.5 * np.sin(0.1 * np.arange(400))
@@ -212,6 +212,9 @@ class _FailingRoad:
         if fail:
             raise RuntimeError("this road fails")
         return np.zeros(np.shape(x_m)), np.zeros(np.shape(x_m))
+
+    def sample(self, rng, road_length_m):  # a concrete road: this episode's is itself
+        return self
 
     def __eq__(self, other):  # the same road for the infos, wherever it fails
         return isinstance(other, _FailingRoad)

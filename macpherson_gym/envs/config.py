@@ -1,0 +1,280 @@
+"""An env's configuration as a value: :class:`EnvConfig`, built and validated in one place.
+
+Every option of ``gym.make`` and ``gym.make_vec`` (but the vector env's ``road_dtype`` and
+``parallel``) is a field of :class:`EnvConfig`. The config is checked completely when it is
+made, so nothing checkable fails later at a reset; it is frozen, compares and hashes by value,
+and round-trips through plain data (:meth:`EnvConfig.to_dict`, :meth:`EnvConfig.from_dict`),
+so a run folder can store it and rebuild its env (``gym.make(id, config=config)``).
+
+Examples
+--------
+>>> from macpherson_gym.envs.config import EnvConfig
+>>> config = EnvConfig("quarter_car", speed=20.0, actuator={"force_limit_n": 2000.0})
+>>> config.speed, config.actuator.force_limit_n, config.max_steps
+((20.0, 20.0), 2000.0, 1000)
+>>> EnvConfig.from_dict(config.to_dict()) == config
+True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import InitVar, dataclass
+from functools import cached_property
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .. import sim
+from .._validation import check_choice, check_range, reject_unknown
+from ..actuator import ActuatorConfig, make_actuator
+from ..models.contract import SuspensionModel
+from ..rewards import RewardWeights, make_weights
+from ..road_spec import road_from_spec, road_to_spec
+from ..roads import Mix, check_grid
+from .checks import check_randomize, check_speed
+from .defaults import ENV_MODELS, ModelEntry
+from .observation import channels, observation_names
+
+__all__ = ["EnvConfig", "CONFIG_VERSION", "MAX_ROAD_POINTS", "OBSERVATIONS", "RENDER_MODES"]
+
+CONFIG_VERSION = 1  # of the layout of :meth:`EnvConfig.to_dict`
+OBSERVATIONS = ("state", "sensors")
+RENDER_MODES = ("rgb_array", "human")
+#: cap on the road grid of one episode, checked before anything is allocated (3600 s at
+#: dt = 1 ms and 4 substeps is 28.8 M points)
+MAX_ROAD_POINTS = 2**25
+#: the keys of a single env's info dict before the model's extras
+INFO_KEYS = (
+    "body_disp_m",
+    "body_acc_mps2",
+    "wheel_disp_m",
+    "suspension_travel_m",
+    "tyre_force_n",
+    "dynamic_tyre_load_n",
+    "actuator_force_n",
+    "road_height_m",
+)
+
+
+def _set(obj: Any, name: str, value: Any) -> None:
+    object.__setattr__(obj, name, value)  # a frozen dataclass normalising its own fields
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """The configuration of a suspension env (see the env docs for what each option does).
+
+    Fields may be given in the forms ``gym.make`` accepts (a road spec dict, a speed or a
+    range, dicts of actuator settings and reward-weight overrides, a ``randomize`` mapping);
+    they are stored normalised and immutable: ``params`` the model's parameter dataclass,
+    ``road`` a road object, ``speed`` a ``(low, high)`` tuple [m/s], ``actuator`` an
+    :class:`~macpherson_gym.actuator.ActuatorConfig`, ``reward_weights`` a
+    :class:`~macpherson_gym.rewards.RewardWeights` and ``randomize`` a sorted tuple of
+    ``(field, (low, high))`` factor ranges. ``preset`` names the parameters instead of
+    ``params`` (not a field: it only chooses them). ``dataclasses.replace`` makes a changed,
+    rechecked copy.
+
+    Raises
+    ------
+    ValueError
+        Naming the field and the allowed values, for anything invalid: unknown model, types,
+        ranges, randomisation boxes that can draw invalid parameters, road grids beyond the
+        size caps, and options that would be ignored.
+    """
+
+    model: str
+    params: Any = None
+    road: Any = None
+    speed: Any = (10.0, 30.0)
+    dt: float = 0.01
+    substeps: int = 4
+    duration_s: float = 10.0
+    actuator: Any = None
+    observation: str = "state"
+    preview: int = 0
+    sensor_noise: float = 0.0
+    reward_weights: Any = None
+    randomize: Any = ()
+    render_mode: str | None = None
+    info_loads: bool = False
+    preset: InitVar[str | None] = None
+
+    def __post_init__(self, preset: str | None) -> None:
+        check_choice("model", self.model, tuple(ENV_MODELS))
+        entry = self.entry
+        _set(self, "params", _resolve_params(entry, preset, self.params))
+        _set(self, "road", road_from_spec(self.road) if self.road is not None else Mix())
+        _set(self, "speed", check_speed(self.speed, "speed"))
+        integrator = sim.Integrator(dt=self.dt, substeps=self.substeps)
+        _set(self, "dt", float(self.dt))
+        _set(self, "substeps", int(self.substeps))
+        check_range("duration_s", self.duration_s, self.dt, 3600.0)
+        _set(self, "duration_s", float(self.duration_s))
+        _set(self, "actuator", make_actuator(self.actuator))
+        check_choice("observation", self.observation, OBSERVATIONS)
+        if not isinstance(self.preview, (int, np.integer)) or isinstance(self.preview, bool):
+            raise ValueError(f"preview must be an integer in [0, 1000], got {self.preview!r}")
+        check_range("preview", self.preview, 0, 1000)
+        _set(self, "preview", int(self.preview))
+        check_range("sensor_noise", self.sensor_noise, 0.0, 10.0)
+        if self.sensor_noise and self.observation != "sensors":
+            raise ValueError("sensor_noise needs observation='sensors' (the state observation is "
+                             f"exact), got sensor_noise={self.sensor_noise!r}")  # fmt: skip
+        _set(self, "sensor_noise", float(self.sensor_noise))
+        _set(self, "reward_weights", make_weights(self.reward_weights, entry.default_weights))
+        ranges = dict(self.randomize) if self.randomize else None
+        _set(self, "randomize", tuple(check_randomize(ranges, self.params).items()))
+        if self.render_mode is not None:
+            check_choice("render_mode", self.render_mode, RENDER_MODES)
+        if not isinstance(self.info_loads, bool):
+            raise ValueError(f"info_loads must be True or False, got {self.info_loads!r}")
+        if self.info_loads and not entry.has_camber:
+            raise ValueError("info_loads is available for McPherson-v0 only (component loads)")
+        n_grid = sim.road_grid_points(integrator, self.max_steps, self.preview)
+        if n_grid > MAX_ROAD_POINTS:
+            raise ValueError(
+                f"duration_s, dt, substeps and preview give a road grid of {n_grid} points an "
+                f"episode, more than the {MAX_ROAD_POINTS} allowed (raise dt or shorten duration_s)"
+            )
+        check_grid(self.road, 0.5 * self.speed[0] * integrator.h, n_grid)
+
+    # ------------------------------------------------------------------ derived values
+    # (cached properties live in the instance's __dict__: no part of ==, hash or to_dict)
+    @property
+    def entry(self) -> ModelEntry:
+        """The model's entry in :data:`.defaults.ENV_MODELS`."""
+        return ENV_MODELS[self.model]
+
+    @property
+    def model_module(self) -> SuspensionModel:
+        """The model (:class:`~macpherson_gym.models.contract.SuspensionModel`)."""
+        return ENV_MODELS[self.model].module
+
+    @cached_property
+    def integrator(self) -> sim.Integrator:
+        """Control period and RK4 substeps."""
+        return sim.Integrator(dt=self.dt, substeps=self.substeps)
+
+    @cached_property
+    def max_steps(self) -> int:
+        """Control steps of an episode on an endless road."""
+        return int(round(self.duration_s / self.dt))
+
+    @cached_property
+    def channels(self) -> tuple[tuple[str, float], ...]:
+        """Observation channels ``(output name, scale)`` (:func:`.observation.channels`)."""
+        force_limit = self.actuator.force_limit_n
+        return channels(self.observation, self.entry.has_camber, self.params, force_limit)
+
+    @cached_property
+    def observation_names(self) -> tuple[str, ...]:
+        """Names of the observation's elements, in order."""
+        return observation_names(self.channels, self.actuator.delay_steps, self.preview)
+
+    @cached_property
+    def info_keys(self) -> tuple[str, ...]:
+        """Keys of the physical entries of the env's info dict."""
+        return INFO_KEYS + self.entry.info_extra
+
+    @property
+    def noisy(self) -> bool:
+        """Sensor noise is added to the observation."""
+        return self.sensor_noise > 0.0
+
+    def observation_space(self) -> gym.spaces.Box:
+        """The single env's observation space."""
+        return gym.spaces.Box(-np.inf, np.inf, (len(self.observation_names),), np.float32)
+
+    def action_space(self) -> gym.spaces.Box:
+        """The single env's action space (one actuator command in [-1, 1])."""
+        return gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    # ------------------------------------------------------------------ plain data
+    def to_dict(self) -> dict[str, Any]:
+        """The config as JSON-serialisable plain data, with ``"version"``
+        (:data:`CONFIG_VERSION`)."""
+        params = self.params
+        return {
+            "version": CONFIG_VERSION,
+            "model": self.model,
+            "params": {f.name: _plain(getattr(params, f.name)) for f in _init_fields(params)},
+            "road": road_to_spec(self.road),
+            "speed": list(self.speed),
+            "dt": self.dt,
+            "substeps": self.substeps,
+            "duration_s": self.duration_s,
+            "actuator": dataclasses.asdict(self.actuator),
+            "observation": self.observation,
+            "preview": self.preview,
+            "sensor_noise": self.sensor_noise,
+            "reward_weights": self.reward_weights.as_dict(),
+            "randomize": {name: list(r) for name, r in self.randomize},
+            "render_mode": self.render_mode,
+            "info_loads": self.info_loads,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> EnvConfig:
+        """The config :meth:`to_dict` wrote (checked as on construction).
+
+        Raises
+        ------
+        ValueError
+            On another ``version``, unknown or missing keys, or invalid values.
+        """
+        if not isinstance(data, Mapping):
+            raise ValueError(f"an env config must be a mapping, got {type(data).__name__}")
+        if data.get("version") != CONFIG_VERSION:
+            raise ValueError(
+                f"env config version must be {CONFIG_VERSION}, got {data.get('version')!r}"
+            )
+        keys = ("version", *(f.name for f in dataclasses.fields(cls) if f.init))
+        reject_unknown("env config key", data, keys)
+        missing = sorted(set(keys) - set(data))
+        if missing:
+            raise ValueError(f"env config lacks the keys {missing}")
+        values = {k: v for k, v in data.items() if k != "version"}
+        check_choice("model", values["model"], tuple(ENV_MODELS))
+        params = values["params"]
+        if not isinstance(params, Mapping):
+            raise ValueError(f"env config 'params' must be a mapping, got {params!r:.80}")
+        entry = ENV_MODELS[values["model"]]
+        default = entry.module.preset(entry.default_preset)
+        reject_unknown("params field", params, (f.name for f in _init_fields(default)))
+        values["params"] = default.replace(**params)
+        if not isinstance(values["reward_weights"], Mapping):
+            raise ValueError("env config 'reward_weights' must be a mapping of weights")
+        values["reward_weights"] = RewardWeights(**values["reward_weights"])
+        if not isinstance(values["actuator"], Mapping):
+            raise ValueError("env config 'actuator' must be a mapping of actuator settings")
+        values["actuator"] = ActuatorConfig(**values["actuator"])
+        return cls(**values)
+
+
+def _init_fields(obj: Any) -> tuple[dataclasses.Field, ...]:
+    return tuple(f for f in dataclasses.fields(obj) if f.init)
+
+
+def _plain(value: Any) -> Any:
+    """A parameter value as a Python float (numpy scalars are not JSON-serialisable)."""
+    return float(value) if isinstance(value, (float, np.floating, np.integer)) else value
+
+
+def _resolve_params(entry: ModelEntry, preset: str | None, params: Any) -> Any:
+    if preset is not None and params is not None:
+        raise ValueError("give either preset or params, not both")
+    if params is None:
+        return entry.module.preset(preset or entry.default_preset)
+    expected = type(entry.module.preset(entry.default_preset))
+    if not isinstance(params, expected):
+        raise ValueError(f"params must be a {expected.__name__}, got {type(params).__name__}")
+    for f in _init_fields(params):
+        if np.ndim(getattr(params, f.name)) != 0:
+            raise ValueError(
+                f"params.{f.name} must be a number in an env (arrays are for batched model "
+                f"calls), got shape {np.shape(getattr(params, f.name))}"
+            )
+    return params

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import pathlib
 from typing import Any
 
 import numpy as np
 
+from benchmarks.compare_plots import bump_figure, pareto_figure
 from benchmarks.compare_targets import targets_table
+from benchmarks.tables import save_csv
 from macpherson_gym.evaluation import SUITE_VERSION
 from macpherson_gym.scoring import iso_mean, suite_summary
 
@@ -68,29 +69,18 @@ def scenario_table(rows: list[dict], scenario: str) -> list[str]:
     return lines
 
 
-def _cell(value: Any) -> str:
-    """A CSV cell: floats with :data:`CSV_DIGITS` significant digits (``nan`` as such)."""
-    if isinstance(value, (float, np.floating)):
-        return format(float(value), f".{CSV_DIGITS}g")
-    return str(value)
-
-
 def write_csv(path: pathlib.Path, rows: list[dict[str, Any]]) -> None:
     """``rows`` as CSV: the union of their keys (env, controller, scenario first, then sorted);
-    a key a row lacks is an empty cell."""
+    floats with :data:`CSV_DIGITS` significant digits, ``nan`` as such; a key a row lacks is an
+    empty cell."""
     keys = sorted(
         {k for r in rows for k in r}, key=lambda k: (k not in ("env", "controller", "scenario"), k)
     )
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(keys)
-        w.writerows([[_cell(r[k]) if k in r else "" for k in keys] for r in rows])
+    save_csv(path, rows, CSV_DIGITS, columns=keys, missing="", nan="nan")
 
 
 def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) -> str:
     """Write summary.md, scenarios.csv and the figures; return the summary text."""
-    from benchmarks.compare_plots import bump_figure, pareto_figure
-
     out: pathlib.Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     partial = getattr(args, "partial", [])

@@ -1,4 +1,4 @@
-"""Markdown and CSV tables for the validation and sweep benchmarks."""
+"""Markdown and CSV tables of the benchmarks (validation, sweeps and the comparison)."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import csv
 import pathlib
 from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
 
 __all__ = ["Column", "markdown", "save_csv"]
 
@@ -28,16 +30,42 @@ def markdown(rows: Sequence[dict[str, Any]], columns: Sequence[Column]) -> str:
     return "\n".join([head, rule, *body])
 
 
-def save_csv(path: pathlib.Path, rows: Sequence[dict[str, Any]], digits: int = 10) -> None:
-    """Write ``rows`` (dicts; the union of their keys, in first-seen order) as CSV.
+def save_csv(
+    path: pathlib.Path,
+    rows: Sequence[dict[str, Any]],
+    digits: int = 10,
+    *,
+    columns: Sequence[str] | None = None,
+    missing: str = "-",
+    nan: str = "n/a",
+) -> None:
+    """Write ``rows`` (dicts) as CSV, one column per key.
 
-    Numbers are written with ``digits`` significant digits.
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (its directory is made if needed).
+    rows : sequence of dict
+        One dict per row.
+    digits : int
+        Significant digits of every float (integers are written exactly).
+    columns : sequence of str, optional
+        Column order; default the union of the rows' keys in first-seen order.
+    missing, nan : str
+        The cell of a key a row lacks (or holds as None), and of a NaN.
     """
-    names: dict[str, None] = {}
-    for row in rows:
-        names.update(dict.fromkeys(row))
+    if columns is None:
+        columns = list({k: None for row in rows for k in row})
+
+    def cell(value: Any) -> str:
+        if value is None:
+            return missing
+        if isinstance(value, (float, np.floating)):
+            return nan if value != value else format(float(value), f".{digits}g")
+        return str(value)
+
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(names)
-        writer.writerows([[_cell(row.get(n), f".{digits}g") for n in names] for row in rows])
+        writer.writerow(columns)
+        writer.writerows([[cell(row.get(k)) for k in columns] for row in rows])

@@ -231,9 +231,10 @@ class Sum(Concrete):
     parts: tuple[Road, ...]
 
     def __post_init__(self) -> None:
-        if not self.parts or not all(isinstance(r, Road) for r in self.parts):
+        parts = tuple(self.parts) if isinstance(self.parts, (tuple, list)) else ()
+        if not parts or not all(isinstance(r, Road) for r in parts):
             raise ValueError("parts must be a non-empty tuple of roads")
-        object.__setattr__(self, "parts", tuple(self.parts))  # a list would not hash
+        object.__setattr__(self, "parts", parts)  # a list would not hash
 
     @property
     def length_m(self) -> float:  # type: ignore[override]

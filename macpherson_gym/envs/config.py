@@ -121,8 +121,10 @@ class EnvConfig:
         _set(self, "preview", int(self.preview))
         check_range("sensor_noise", self.sensor_noise, 0.0, 10.0)
         if self.sensor_noise and self.observation != "sensors":
-            raise ValueError("sensor_noise needs observation='sensors' (the state observation is "
-                             f"exact), got sensor_noise={self.sensor_noise!r}")  # fmt: skip
+            raise ValueError(
+                "sensor_noise needs observation='sensors' (the state observation is "
+                f"exact), got sensor_noise={self.sensor_noise!r}"
+            )
         _set(self, "sensor_noise", float(self.sensor_noise))
         _set(self, "reward_weights", make_weights(self.reward_weights, entry.default_weights))
         ranges = dict(self.randomize) if self.randomize else None

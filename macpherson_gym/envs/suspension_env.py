@@ -101,8 +101,10 @@ class SuspensionEnv(gym.Env):
         super().__init_subclass__(**kwargs)
         entry = ENV_MODELS[cls.model_name]
         cls.model, cls.default_preset, cls.default_weights = (
-            entry.module, entry.default_preset, entry.default_weights
-        )  # fmt: skip
+            entry.module,
+            entry.default_preset,
+            entry.default_weights,
+        )
         cls.has_camber, cls.info_extra = entry.has_camber, entry.info_extra
 
     def __init__(self, config: EnvConfig | None = None, **options: Any) -> None:
@@ -199,8 +201,9 @@ class SuspensionEnv(gym.Env):
         out = self._outputs(x, self._k)
         i = self._k * self.integrator.points_per_step
         zd = float(self.batch.road_zd[0, i])
-        loads = component_loads(x[:-1], out["actuator_force_n"], out["road_height_m"], zd,
-                                self.params)  # fmt: skip
+        loads = component_loads(
+            x[:-1], out["actuator_force_n"], out["road_height_m"], zd, self.params
+        )
         return {k: float(v) for k, v in loads.items()}
 
     def _info(self, values: list[float]) -> dict[str, Any]:
@@ -271,9 +274,13 @@ class SuspensionEnv(gym.Env):
         i = self._k * self.integrator.points_per_step
         road_z = self.batch.road_z[0]
         spacing = 0.5 * float(self.batch.speeds[0]) * self.integrator.h
-        rgb = self._renderer.frame(self.params, self.get_state()["x"], float(road_z[i]),
-                                   road_window(road_z, spacing, i),
-                                   time_s=self._k * self.integrator.dt)  # fmt: skip
+        rgb = self._renderer.frame(
+            self.params,
+            self.get_state()["x"],
+            float(road_z[i]),
+            road_window(road_z, spacing, i),
+            time_s=self._k * self.integrator.dt,
+        )
         if self.render_mode == "human":
             viewer = getattr(self, "_viewer", None)
             if viewer is None:

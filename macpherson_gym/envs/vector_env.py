@@ -35,7 +35,8 @@ the original would (the threads that draw episodes are not copied; the copy star
 
 Configuration: ``config`` is the :class:`~.config.EnvConfig` the options make, equal to the
 single env's for the same options; ``batch`` the :class:`~.episode.EpisodeBatch` (the kernel's
-arrays, for profiling and tools).
+arrays, for profiling and tools); ``starts`` the :class:`~.vector_starts.EpisodeStarts` (the
+envs' generators and the draws of their episodes).
 
 Options: those of the single env (same names and validation), plus ``road_dtype``:
 ``"float64"`` (default) stores the realised roads exactly; ``"float32"`` halves their memory
@@ -45,9 +46,9 @@ defaults, 1.05 GB at N = 8192) at a relative rounding of the road input of 6e-8 
 ``parallel`` (None: threads from :data:`PARALLEL_MIN_ENVS` envs, where they start to pay).
 Being all or nothing, episode starts hold the new roads until they commit them: when all N envs
 start at once, up to the road memory again for that moment.
-Many episodes starting at once (from :data:`THREADED_STARTS_MIN`) are drawn on threads too:
-their road synthesis (numpy FFTs) is most of the cost of an autoreset, and each env has its own
-generator and rows, so no number changes.
+Many episodes starting at once (from :data:`.vector_starts.THREADED_STARTS_MIN`) are drawn on
+threads too: their road synthesis (numpy FFTs) is most of the cost of an autoreset, and each env
+has its own generator and rows, so no number changes.
 
 Examples
 --------
@@ -64,24 +65,23 @@ Examples
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor, wait
+from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numba
 import numpy as np
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .._validation import check_range
 from .checks import check_actions
-from .episode import Episode, EpisodeBatch, info_columns
+from .episode import EpisodeBatch, info_columns
 from .mcpherson import McPhersonEnv
 from .quarter_car import QuarterCarEnv
 from .step_kernel import SKIP
 from .suspension_env import SuspensionEnv, env_attributes
 from .vector_infos import sync_infos
+from .vector_starts import EpisodeStarts
 
 if TYPE_CHECKING:
     from .linear_model import LinearModel
@@ -89,7 +89,6 @@ if TYPE_CHECKING:
 __all__ = ["SuspensionVectorEnv", "McPhersonVectorEnv", "QuarterCarVectorEnv"]
 
 PARALLEL_MIN_ENVS = 256  # from this batch size the kernel runs on all threads by default
-THREADED_STARTS_MIN = 16  # episode starts at once from which they run on threads
 _NUMBA_CONFIG: Any = numba.config  # its settings are attributes set at import: no type knows them
 
 
@@ -117,11 +116,15 @@ class SuspensionVectorEnv(VectorEnv):
         #: The configuration, as the single env's (``gym.make`` with the same options).
         self.config = config = self.env_class.make_config(**options)
         if config.info_loads:
-            raise ValueError("info_loads is available in the single env only (the vector env's "
-                             "infos hold no component loads); use gym.make")  # fmt: skip
+            raise ValueError(
+                "info_loads is available in the single env only (the vector env's "
+                "infos hold no component loads); use gym.make"
+            )
         if config.render_mode is not None:
-            raise ValueError("the vector env does not render (render_modes is empty); "
-                             f"got render_mode={config.render_mode!r}")  # fmt: skip
+            raise ValueError(
+                "the vector env does not render (render_modes is empty); "
+                f"got render_mode={config.render_mode!r}"
+            )
         self.render_mode = None
         self.single_observation_space = config.observation_space()
         self.single_action_space = config.action_space()
@@ -131,11 +134,9 @@ class SuspensionVectorEnv(VectorEnv):
         self._parallel = self.num_envs >= PARALLEL_MIN_ENVS if parallel is None else bool(parallel)
         if self._parallel:
             _prefer_sleeping_threads()
-        self._generators: list[np.random.Generator | None] = [None] * self.num_envs
+        self.starts = EpisodeStarts(self.batch, int(_NUMBA_CONFIG.NUMBA_NUM_THREADS))
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._started = False
-        self._pool: ThreadPoolExecutor | None = None
-        self._pool_size = int(_NUMBA_CONFIG.NUMBA_NUM_THREADS)
         self._info_keys = config.info_keys
         self._info_columns = info_columns(self._info_keys)
 
@@ -144,23 +145,11 @@ class SuspensionVectorEnv(VectorEnv):
     @property  # type: ignore[override]
     def np_random(self) -> tuple[np.random.Generator, ...]:
         """The envs' generators (created with random seeds where none was set)."""
-        return tuple(self._generator(i) for i in range(self.num_envs))
+        return tuple(self.starts.generator(i) for i in range(self.num_envs))
 
     @np_random.setter  # type: ignore[override]
     def np_random(self, value: Iterable[np.random.Generator]) -> None:
-        generators = list(value)
-        if len(generators) != self.num_envs or not all(
-            isinstance(g, np.random.Generator) for g in generators
-        ):
-            raise ValueError(f"np_random must be a sequence of {self.num_envs} numpy Generators")
-        self._generators = list(generators)
-
-    def _generator(self, i: int) -> np.random.Generator:
-        rng = self._generators[i]
-        if rng is None:
-            rng, _ = seeding.np_random()
-            self._generators[i] = rng
-        return rng
+        self.starts.set_generators(value)
 
     def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
         if seed is None:
@@ -196,9 +185,9 @@ class SuspensionVectorEnv(VectorEnv):
         options = list(options)
         if len(seeds) != len(envs) or len(options) != len(envs):
             raise ValueError(f"give one seed and one options dict per env ({len(envs)} envs)")
-        drawn = self._draw_episodes(envs, seeds, options)
+        drawn = self.starts.draw(envs, seeds, options)
         self.batch.mode[:] = SKIP
-        self._commit(envs, drawn)
+        self.starts.commit(envs, drawn)
         self.batch.run(self._parallel)
         self._autoreset[envs] = False
         self._add_noise(envs)
@@ -239,9 +228,9 @@ class SuspensionVectorEnv(VectorEnv):
         if not np.all(np.isfinite(a[~restart])):
             raise ValueError("actions must be finite (NaN or inf given)")
         envs = np.flatnonzero(restart).tolist()
-        drawn = self._draw_episodes(envs, [None] * len(envs), [None] * len(envs))
+        drawn = self.starts.draw(envs, [None] * len(envs), [None] * len(envs))
         np.clip(a, -1.0, 1.0, out=batch.actions)
-        self._commit(envs, drawn)
+        self.starts.commit(envs, drawn)
         self.batch.run(self._parallel)
         failed = batch.flags[:, 0] > 0
         truncated = batch.flags[:, 1] > 0
@@ -251,67 +240,9 @@ class SuspensionVectorEnv(VectorEnv):
         self._autoreset = failed | truncated
         return batch.obs.astype(np.float32), rewards, failed, truncated
 
-    def _draw_episodes(
-        self, envs: list[int], seeds: Sequence[int | None], options: Sequence[Any]
-    ) -> tuple[dict[int, np.random.Generator], list[Episode]]:
-        """Draw new episodes for ``envs`` (:meth:`EpisodeBatch.draw`), on threads if many.
-
-        Changes nothing but the generators' states, and on failure restores them before it
-        raises (the first env's error): with :meth:`_commit` after it, episode starts are all
-        or nothing. Returns the generators made for ``envs`` (seeded, or that had none) and the
-        episodes. Road synthesis (numpy FFTs, which release the GIL) dominates an episode
-        start; every env draws from its own generator, so threads change no number.
-        """
-        made: dict[int, np.random.Generator] = {}
-        for i, seed in zip(envs, seeds, strict=True):
-            if seed is not None or self._generators[i] is None:
-                made[i], _ = seeding.np_random(seed)  # raises on a bad seed
-        generators = [made[i] if i in made else self._generator(i) for i in envs]
-        kept = [rng for i, rng in zip(envs, generators, strict=True) if i not in made]
-        saved = [rng.bit_generator.state for rng in kept]
-        draw = self.batch.draw
-        futures: list[Future[Episode]] = []
-        try:
-            if len(envs) < THREADED_STARTS_MIN or self._pool_size < 2:
-                episodes = [draw(rng, opts) for rng, opts in zip(generators, options, strict=True)]
-            else:
-                if self._pool is None:
-                    self._pool = ThreadPoolExecutor(self._pool_size)
-                futures = [self._pool.submit(draw, rng, opts) for rng, opts in
-                           zip(generators, options, strict=True)]  # fmt: skip
-                wait(futures)
-                episodes = [future.result() for future in futures]
-        except BaseException:
-            for future in futures:  # none may draw from a generator while it is restored
-                future.cancel()
-            wait(futures)
-            for rng, state in zip(kept, saved, strict=True):
-                rng.bit_generator.state = state
-            raise
-        return made, episodes
-
-    def _commit(
-        self, envs: list[int], drawn: tuple[dict[int, np.random.Generator], list[Episode]]
-    ) -> None:
-        """Make the episodes of :meth:`_draw_episodes` the envs' (cannot fail)."""
-        made, episodes = drawn
-        for i, rng in made.items():
-            self._generators[i] = rng
-        commit = self.batch.commit
-        for i, episode in zip(envs, episodes, strict=True):
-            commit(i, episode)
-
-    def __getstate__(self) -> dict[str, Any]:
-        # copy.deepcopy and pickle: threads are not copied (the copy starts its own if needed)
-        state = self.__dict__.copy()
-        state["_pool"] = None
-        return state
-
     def close_extras(self, **kwargs: Any) -> None:
         """Stop the threads that draw episodes."""
-        if self._pool is not None:
-            self._pool.shutdown()
-            self._pool = None
+        self.starts.close()
 
     def _add_noise(self, envs) -> None:
         """Sensor noise on the observations just computed for ``envs`` (their own generators)."""
@@ -320,7 +251,7 @@ class SuspensionVectorEnv(VectorEnv):
             return
         n_ch = len(config.channels)
         for i in envs:
-            noise = self._generator(i).standard_normal(n_ch)
+            noise = self.starts.generator(i).standard_normal(n_ch)
             self.batch.obs[i, :n_ch] += config.sensor_noise * noise
 
     def _infos(self, started, stepped, failed) -> dict[str, Any]:
@@ -350,9 +281,13 @@ class SuspensionVectorEnv(VectorEnv):
         if name == "np_random":
             return self.np_random
         shared = env_attributes(self.config)
-        shared.update(config=self.config, render_mode=None, model=self.env_class.model,
-                      observation_space=self.single_observation_space,
-                      action_space=self.single_action_space)  # fmt: skip
+        shared.update(
+            config=self.config,
+            render_mode=None,
+            model=self.env_class.model,
+            observation_space=self.single_observation_space,
+            action_space=self.single_action_space,
+        )
         if name not in shared:
             raise AttributeError(f"the suspension envs have no shared attribute {name!r}")
         return (shared[name],) * self.num_envs

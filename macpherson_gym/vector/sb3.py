@@ -98,12 +98,14 @@ class SB3VecEnv(VecEnv):
             "env with dataclasses.replace(venv.config, ...)"
         )
 
-    def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None,
-                   **method_kwargs) -> list[Any]:  # fmt: skip
+    def env_method(
+        self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs
+    ) -> list[Any]:
         """``linear_model``, once per env (each at its episode's parameters)."""
         if method_name != "linear_model":
-            raise AttributeError(f"the batched envs have no method {method_name!r} to call "
-                                 "(only 'linear_model')")  # fmt: skip
+            raise AttributeError(
+                f"the batched envs have no method {method_name!r} to call (only 'linear_model')"
+            )
         indices = self._get_indices(indices)
         return [self.venv.linear_model(i, *method_args, **method_kwargs) for i in indices]
 

@@ -14,11 +14,8 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.vector.utils import batch_space
 
-from macpherson_gym.envs.vector_env import (
-    PARALLEL_MIN_ENVS,
-    THREADED_STARTS_MIN,
-    SuspensionVectorEnv,
-)
+from macpherson_gym.envs.vector_env import PARALLEL_MIN_ENVS, SuspensionVectorEnv
+from macpherson_gym.envs.vector_starts import THREADED_STARTS_MIN
 from macpherson_gym.roads import ISO8608, Bump, Profile
 
 # short episodes, so that the rollouts cross several autoresets
@@ -332,7 +329,7 @@ def test_copies_of_the_vector_env_continue_identically(env_id, parallel):
     rng = np.random.default_rng(8)
     for _ in range(13):  # past the first autoreset of all N envs (on threads) and a bit
         vec.step(rng.uniform(-1, 1, size=(n, 1)))
-    assert vec.unwrapped._pool is not None
+    assert vec.unwrapped.starts.threads_started
     copies = [copy.deepcopy(vec), pickle.loads(pickle.dumps(vec))]
     for t in range(25):  # across two more autoresets
         actions = rng.uniform(-1, 1, size=(n, 1))

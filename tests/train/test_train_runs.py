@@ -157,3 +157,21 @@ def test_truncated_evaluation_log_is_one_error(tiny_runs, tmp_path, copy_run, on
     out = tmp_path / "out"
     assert "not a readable evaluation log" in one_error(_attempts(run, out)["curves"])
     assert "not a readable evaluation log" in one_error(_attempts(run, out)["resume"])
+
+
+def test_the_recorded_env_config_must_be_valid_and_what_the_kwargs_make_today(tmp_path):
+    import gymnasium as gym
+
+    from macpherson_gym.envs.config import EnvConfig
+
+    env_config = gym.make("macpherson_gym/QuarterCar-v0", dt=0.02).unwrapped.config.to_dict()
+    config = {"env_config": env_config}
+    runs.check_env_config(config, env_config, tmp_path)  # the same env: fine
+    runs.check_env_config({}, env_config, tmp_path)  # runs from before env_config: fine
+    assert EnvConfig.from_dict(env_config).dt == 0.02  # the run folder rebuilds its env
+    changed = dict(env_config, dt=0.01)
+    with pytest.raises(runs.RunError, match=r"differs from the recorded env_config in \['dt'\]"):
+        runs.check_env_config(config, changed, tmp_path)
+    broken = {"env_config": dict(env_config, version=99)}
+    with pytest.raises(runs.RunError, match="not a valid env config"):
+        runs.check_env_config(broken, env_config, tmp_path)

@@ -17,7 +17,7 @@ from stable_baselines3.common.vec_env import (  # noqa: E402
     VecNormalize,
 )
 
-from macpherson_gym.envs.vector_env import THREADED_STARTS_MIN  # noqa: E402
+from macpherson_gym.envs.vector_starts import THREADED_STARTS_MIN  # noqa: E402
 from macpherson_gym.vector.sb3 import SB3VecEnv, make_vec_env  # noqa: E402
 
 KWARGS = {"duration_s": 0.15}  # short episodes: same-step resets every 15 steps
@@ -92,7 +92,7 @@ def test_copies_continue_identically(env_id):
     rng = np.random.default_rng(4)
     for _ in range(17):  # past the first same-step reset of all N envs (on threads)
         venv.step(rng.uniform(-1, 1, size=(n, 1)).astype(np.float32))
-    assert venv.venv._pool is not None
+    assert venv.venv.starts.threads_started
     copies = [copy.deepcopy(venv), pickle.loads(pickle.dumps(venv))]
     for t in range(35):  # across two more resets
         actions = rng.uniform(-1, 1, size=(n, 1)).astype(np.float32)

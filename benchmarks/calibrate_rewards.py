@@ -20,8 +20,14 @@ import numpy as np
 import macpherson_gym  # noqa: F401
 from macpherson_gym.rewards import BUMP_STOP_SCALE_M
 
-UNIT_WEIGHTS = {"comfort": 1.0, "handling": 1.0, "camber": 1.0, "travel": 1.0, "effort": 1.0,
-                "bump_stop": 1.0}  # fmt: skip
+UNIT_WEIGHTS = {
+    "comfort": 1.0,
+    "handling": 1.0,
+    "camber": 1.0,
+    "travel": 1.0,
+    "effort": 1.0,
+    "bump_stop": 1.0,
+}
 
 
 def raw_term_means(env_id: str, episodes: int, seed: int = 0) -> dict[str, float]:

@@ -56,8 +56,15 @@ COMFORT_HANDLING_FACTOR = 0.25
 QUICK = ("ISO-B@20", "ISO-C@20", "bump-5cm@10", "step-5cm@10")
 FRONTIER_FACTORS = (0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
 #: the options that change what is computed, with the full run's values
-FULL_RUN = {"envs": list(ENV_IDS), "seeds": 5, "quick": False, "no_optimise": False,
-            "opt_episodes": 8, "opt_evals": 40, "frontier_seeds": 2}  # fmt: skip
+FULL_RUN = {
+    "envs": list(ENV_IDS),
+    "seeds": 5,
+    "quick": False,
+    "no_optimise": False,
+    "opt_episodes": 8,
+    "opt_evals": 40,
+    "frontier_seeds": 2,
+}
 #: what --quick sets, unless given explicitly
 QUICK_RUN = {"seeds": 2, "opt_episodes": 2, "opt_evals": 8, "frontier_seeds": 1}
 
@@ -82,13 +89,22 @@ def shipped_policy(path: pathlib.Path, env: gym.Env) -> Any:
 def controllers(env_id: str, log) -> list[Controller]:
     """The controllers compared on ``env_id`` (RL ones only where a policy is shipped), without
     the optimised passive car (its parameters come from a search)."""
-    out = [Controller(n, functools.partial(make_agent, n))
-           for n in ("passive", "skyhook", "groundhook", "hybrid", "lqr")]  # fmt: skip
-    out.append(Controller("lqr_preview", functools.partial(make_agent, "lqr_preview"),
-                          {"preview": PREVIEW_STEPS}))  # fmt: skip
-    out.append(Controller("lqr_preview_comfort",  # designed for comfort, scored on the reward
-                          functools.partial(make_agent, "lqr_preview", comfort=True),
-                          {"preview": PREVIEW_STEPS}))  # fmt: skip
+    out = [
+        Controller(n, functools.partial(make_agent, n))
+        for n in ("passive", "skyhook", "groundhook", "hybrid", "lqr")
+    ]
+    out.append(
+        Controller(
+            "lqr_preview", functools.partial(make_agent, "lqr_preview"), {"preview": PREVIEW_STEPS}
+        )
+    )
+    out.append(
+        Controller(
+            "lqr_preview_comfort",  # designed for comfort, scored on the reward
+            functools.partial(make_agent, "lqr_preview", comfort=True),
+            {"preview": PREVIEW_STEPS},
+        )
+    )
     for algo in ("ppo", "sac"):
         base = agents.shipped_policy_path(env_id, algo)
         paths = sorted(base.parent.glob(f"{base.stem}*.npz"))  # e.g. also ..._ppo_preview50.npz
@@ -128,20 +144,39 @@ def run(args: argparse.Namespace) -> dict[str, dict[str, list]]:
     n_eval = _episodes(scenarios, args.seeds) + 1  # + the bump history
 
     def evaluation(env_id: str, c: Controller) -> Job:
-        return Job(("eval", env_id, c.name), c.name, evaluate_controller,
-                   (env_id, c, scenarios, args.seeds, True), n_eval)  # fmt: skip
+        return Job(
+            ("eval", env_id, c.name),
+            c.name,
+            evaluate_controller,
+            (env_id, c, scenarios, args.seeds, True),
+            n_eval,
+        )
 
     jobs = []
     if not args.no_optimise:
-        jobs += [Job(("opt", env_id), f"{short_name(env_id)} optimised passive", optimise,
-                     (env_id, args.opt_episodes, args.opt_evals),
-                     args.opt_episodes * args.opt_evals) for env_id in args.envs]  # fmt: skip
+        jobs += [
+            Job(
+                ("opt", env_id),
+                f"{short_name(env_id)} optimised passive",
+                optimise,
+                (env_id, args.opt_episodes, args.opt_evals),
+                args.opt_episodes * args.opt_evals,
+            )
+            for env_id in args.envs
+        ]
     jobs += [evaluation(env_id, c) for env_id in reversed(args.envs) for c in ctrls[env_id]]
     if args.frontier_seeds and iso:
-        jobs += [Job(("frontier", env_id, f), f"LQR frontier x{f:g}", frontier_records,
-                     (env_id, functools.partial(lqr_weighted, handling_factor=f), iso, f_seeds),
-                     _episodes(iso, f_seeds)) for env_id in args.envs
-                 for f in FRONTIER_FACTORS]  # fmt: skip
+        jobs += [
+            Job(
+                ("frontier", env_id, f),
+                f"LQR frontier x{f:g}",
+                frontier_records,
+                (env_id, functools.partial(lqr_weighted, handling_factor=f), iso, f_seeds),
+                _episodes(iso, f_seeds),
+            )
+            for env_id in args.envs
+            for f in FRONTIER_FACTORS
+        ]
 
     records: dict[tuple, Any] = {}
 
@@ -151,12 +186,16 @@ def run(args: argparse.Namespace) -> dict[str, dict[str, list]]:
             records[job.key] = result
             return []
         opt = result
-        notes[env_id].insert(0, f"{env_id}: optimised passive ks x{opt.ks_factor:.3f}, "
-                             f"cs x{opt.cs_factor:.3f} (cost {opt.nominal_cost:.4f} -> "
-                             f"{opt.cost:.4f} on {args.opt_episodes} default episodes, "
-                             f"{opt.evaluations} evaluations)")  # fmt: skip
-        passive_opt = Controller("passive_opt", functools.partial(make_agent, "passive"),
-                                 {"params": opt.params})  # fmt: skip
+        notes[env_id].insert(
+            0,
+            f"{env_id}: optimised passive ks x{opt.ks_factor:.3f}, "
+            f"cs x{opt.cs_factor:.3f} (cost {opt.nominal_cost:.4f} -> "
+            f"{opt.cost:.4f} on {args.opt_episodes} default episodes, "
+            f"{opt.evaluations} evaluations)",
+        )
+        passive_opt = Controller(
+            "passive_opt", functools.partial(make_agent, "passive"), {"params": opt.params}
+        )
         ctrls[env_id].insert(1, passive_opt)
         return [evaluation(env_id, passive_opt)]
 
@@ -168,12 +207,15 @@ def run(args: argparse.Namespace) -> dict[str, dict[str, list]]:
     args.frontier, args.histories = {}, {}
     for env_id in args.envs:
         results[env_id] = {c.name: records[("eval", env_id, c.name)][0] for c in ctrls[env_id]}
-        args.histories[env_id] = {c.name: records[("eval", env_id, c.name)][1]
-                                  for c in ctrls[env_id]}  # fmt: skip
+        args.histories[env_id] = {
+            c.name: records[("eval", env_id, c.name)][1] for c in ctrls[env_id]
+        }
         if args.frontier_seeds and iso:
             passive = results[env_id]["passive"]
-            args.frontier[env_id] = [frontier_point(f, records[("frontier", env_id, f)], passive)
-                                     for f in FRONTIER_FACTORS]  # fmt: skip
+            args.frontier[env_id] = [
+                frontier_point(f, records[("frontier", env_id, f)], passive)
+                for f in FRONTIER_FACTORS
+            ]
     for env_id in args.envs:
         for line in notes[env_id]:
             print(line)
@@ -234,21 +276,35 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     parser.add_argument("--envs", nargs="+", default=list(ENV_IDS))
     parser.add_argument("--seeds", type=_count(1), help="road seeds per ISO scenario (5; quick: 2)")
-    parser.add_argument("--quick", action="store_true",
-                        help="4 scenarios and, unless given, 2 seeds, a 2 x 8 search, 1 "
-                        "frontier seed (CI)")  # fmt: skip
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="4 scenarios and, unless given, 2 seeds, a 2 x 8 search, 1 frontier seed (CI)",
+    )
     parser.add_argument("--no-optimise", action="store_true", help="skip optimised passive")
-    parser.add_argument("--opt-episodes", type=_count(1),
-                        help="episodes per search point (8; quick: 2)")  # fmt: skip
+    parser.add_argument(
+        "--opt-episodes", type=_count(1), help="episodes per search point (8; quick: 2)"
+    )
     parser.add_argument("--opt-evals", type=_count(1), help="search points at most (40; quick: 8)")
-    parser.add_argument("--frontier-seeds", type=_count(0),
-                        help="road seeds of the LQR frontier (2; quick: 1; 0: none)")  # fmt: skip
-    parser.add_argument("--out", type=pathlib.Path, default=None,
-                        help=f"output directory (default: {OUT} for the full run, {QUICK_OUT} "
-                        f"for --quick, {PARTIAL_OUT} for other partial runs)")  # fmt: skip
-    parser.add_argument("--workers", type=_count(1), default=default_workers(),
-                        help="worker processes (default: all cores, here %(default)s; 1: run "
-                        "serially in this process)")  # fmt: skip
+    parser.add_argument(
+        "--frontier-seeds",
+        type=_count(0),
+        help="road seeds of the LQR frontier (2; quick: 1; 0: none)",
+    )
+    parser.add_argument(
+        "--out",
+        type=pathlib.Path,
+        default=None,
+        help=f"output directory (default: {OUT} for the full run, {QUICK_OUT} "
+        f"for --quick, {PARTIAL_OUT} for other partial runs)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=_count(1),
+        default=default_workers(),
+        help="worker processes (default: all cores, here %(default)s; 1: run "
+        "serially in this process)",
+    )
     args = parser.parse_args(argv)
     for key, value in (QUICK_RUN if args.quick else FULL_RUN).items():
         if getattr(args, key) is None:  # options given explicitly win over --quick's
@@ -257,10 +313,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     if args.out is None:
         args.out = OUT if not args.partial else QUICK_OUT if args.quick else PARTIAL_OUT
     elif args.partial and _inside_results(args.out):
-        parser.error(f"--out {args.out}: a partial run ({' '.join(args.partial)}) may not "
-                     f"write inside results/ (only the full default run writes {OUT}); "
-                     f"leave --out out ({QUICK_OUT if args.quick else PARTIAL_OUT}) or "
-                     "choose a directory outside results/")  # fmt: skip
+        parser.error(
+            f"--out {args.out}: a partial run ({' '.join(args.partial)}) may not "
+            f"write inside results/ (only the full default run writes {OUT}); "
+            f"leave --out out ({QUICK_OUT if args.quick else PARTIAL_OUT}) or "
+            "choose a directory outside results/"
+        )
     return args
 
 

@@ -29,8 +29,17 @@ from benchmarks.progress import Progress
 from macpherson_gym import agents
 from macpherson_gym.evaluation import SUITE, Scenario, evaluate, rollout
 
-__all__ = ["Controller", "Job", "run_jobs", "evaluate_controller", "optimise", "frontier_records",
-           "lqr_weighted", "scaled_handling", "short_name"]  # fmt: skip
+__all__ = [
+    "Controller",
+    "Job",
+    "run_jobs",
+    "evaluate_controller",
+    "optimise",
+    "frontier_records",
+    "lqr_weighted",
+    "scaled_handling",
+    "short_name",
+]
 
 BUMP = next(s for s in SUITE if s.name == "bump-5cm@10")
 BUMP_HISTORY_S = 3.0  # [s] the bump figure's time window
@@ -90,18 +99,29 @@ def _once(factory: Callable[[gym.Env], Any]) -> Callable[[gym.Env], Any]:
 
 
 def evaluate_controller(
-    key: tuple, env_id: str, ctrl: Controller, scenarios: tuple[Scenario, ...], n_seeds: int,
+    key: tuple,
+    env_id: str,
+    ctrl: Controller,
+    scenarios: tuple[Scenario, ...],
+    n_seeds: int,
     history: bool,
-) -> tuple[list[dict], dict | None]:  # fmt: skip
+) -> tuple[list[dict], dict | None]:
     """Records of ``ctrl`` on ``scenarios`` and (if ``history``) its rollout over the bump."""
     factory, label = _once(ctrl.factory), f"{short_name(env_id)} {ctrl.name}"
-    records = evaluate(None, env_id, policy_factory=factory, env_kwargs=ctrl.env_kwargs,
-                       scenarios=scenarios, n_seeds=n_seeds,
-                       on_episode=lambda sc, seed: _report(key, f"{label} {sc}"))  # fmt: skip
+    records = evaluate(
+        None,
+        env_id,
+        policy_factory=factory,
+        env_kwargs=ctrl.env_kwargs,
+        scenarios=scenarios,
+        n_seeds=n_seeds,
+        on_episode=lambda sc, seed: _report(key, f"{label} {sc}"),
+    )
     if not history:
         return records, None
-    env = gym.make(env_id, road=BUMP.road, speed=BUMP.speed_mps, duration_s=BUMP_HISTORY_S,
-                   **ctrl.env_kwargs)  # fmt: skip
+    env = gym.make(
+        env_id, road=BUMP.road, speed=BUMP.speed_mps, duration_s=BUMP_HISTORY_S, **ctrl.env_kwargs
+    )
     out = rollout(env, factory(env), seed=0)
     _report(key, f"{label} bump history")
     return records, out
@@ -123,20 +143,30 @@ def lqr_weighted(env: gym.Env, handling_factor: float) -> Any:
 
 
 def frontier_records(
-    key: tuple, env_id: str, factory: Callable[[gym.Env], Any], scenarios: tuple[Scenario, ...],
+    key: tuple,
+    env_id: str,
+    factory: Callable[[gym.Env], Any],
+    scenarios: tuple[Scenario, ...],
     n_seeds: int,
-) -> list[dict]:  # fmt: skip
+) -> list[dict]:
     """Records of one LQR frontier design on ``scenarios``."""
     label = f"{short_name(env_id)} LQR frontier x{key[-1]:g}"
-    return evaluate(None, env_id, policy_factory=_once(factory), scenarios=scenarios,
-                    n_seeds=n_seeds,
-                    on_episode=lambda sc, seed: _report(key, f"{label} {sc}"))  # fmt: skip
+    return evaluate(
+        None,
+        env_id,
+        policy_factory=_once(factory),
+        scenarios=scenarios,
+        n_seeds=n_seeds,
+        on_episode=lambda sc, seed: _report(key, f"{label} {sc}"),
+    )
 
 
 def run_jobs(
-    jobs: Iterable[Job], workers: int, bar: Progress,
+    jobs: Iterable[Job],
+    workers: int,
+    bar: Progress,
     on_done: Callable[[Job, Any], Iterable[Job]],
-) -> None:  # fmt: skip
+) -> None:
     """Run ``jobs`` in order (in this process if ``workers == 1``); ``on_done(job, result)`` is
     called here as each finishes and may return further jobs, which run next.
 
@@ -178,8 +208,9 @@ def run_jobs(
             except queue_lib.Empty:
                 return
 
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                             initargs=(notes,)) as pool:  # fmt: skip
+    with ProcessPoolExecutor(
+        workers, mp_context=ctx, initializer=_init_worker, initargs=(notes,)
+    ) as pool:
         running: dict[Any, Job] = {}
         while pending or running:
             while pending and len(running) < workers:

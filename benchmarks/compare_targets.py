@@ -25,12 +25,16 @@ def _by_seed(records: Records, key: str, iso_only: bool) -> dict[int, dict[str, 
 
     The ``j``-th seed of a scenario (in seed order) is the same road for every controller.
     """
-    per = {sc: [seeds[s] for s in sorted(seeds)]
-           for sc, seeds in by_scenario(records, key).items()
-           if not iso_only or sc.startswith("ISO")}  # fmt: skip
+    per = {
+        sc: [seeds[s] for s in sorted(seeds)]
+        for sc, seeds in by_scenario(records, key).items()
+        if not iso_only or sc.startswith("ISO")
+    }
     n = max(len(values) for values in per.values())
-    return {j: {sc: values[j] if len(values) > 1 else values[0] for sc, values in per.items()}
-            for j in range(n)}  # fmt: skip
+    return {
+        j: {sc: values[j] if len(values) > 1 else values[0] for sc, values in per.items()}
+        for j in range(n)
+    }
 
 
 def paired_ratio(
@@ -64,14 +68,21 @@ def targets_table(env_id: str, results: Mapping[str, Records]) -> list[str]:
         return []
     passive, lqr = results["passive"], results["lqr"]
     opt = results.get("passive_opt")
-    lines = [f"Training targets on {env_id} (mean ± 95 % CI over road seeds, paired):", "",
-             "| controller | ISO cost / LQR | suite cost / LQR | suite cost / optimised passive "
-             "| ISO Wk acc / passive | ISO tyre load / passive | ISO travel / passive "
-             "| ISO acc RMS / passive |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        f"Training targets on {env_id} (mean ± 95 % CI over road seeds, paired):",
+        "",
+        "| controller | ISO cost / LQR | suite cost / LQR | suite cost / optimised passive "
+        "| ISO Wk acc / passive | ISO tyre load / passive | ISO travel / passive "
+        "| ISO acc RMS / passive |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for name in names:
         recs = results[name]
-        cells = [_fmt(paired_ratio(recs, lqr)), _fmt(suite_ratio(recs, passive, lqr)),
-                 _fmt(suite_ratio(recs, passive, opt)) if opt is not None else "-"]  # fmt: skip
+        cells = [
+            _fmt(paired_ratio(recs, lqr)),
+            _fmt(suite_ratio(recs, passive, lqr)),
+            _fmt(suite_ratio(recs, passive, opt)) if opt is not None else "-",
+        ]
         cells += [_fmt(paired_ratio(recs, passive, key)) for key in COMFORT_KEYS]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return lines

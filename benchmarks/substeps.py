@@ -52,8 +52,15 @@ def bump_rollouts(model: ModuleType, params, substeps: int) -> tuple[np.ndarray,
 
     y, ref = np.zeros(5), []
     for k in range(N_STEPS):
-        sol = solve_ivp(rhs, (k * 0.01, (k + 1) * 0.01), y, args=(commands[k],), rtol=1e-11,
-                        atol=1e-13, method="DOP853")  # fmt: skip
+        sol = solve_ivp(
+            rhs,
+            (k * 0.01, (k + 1) * 0.01),
+            y,
+            args=(commands[k],),
+            rtol=1e-11,
+            atol=1e-13,
+            method="DOP853",
+        )
         y = sol.y[:, -1]
         ref.append(y)
     return np.array(traj), np.array(ref)
@@ -83,8 +90,10 @@ def main() -> None:
     argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
     print(f"{'case':28s} substeps  body disp [m]  wheel disp [m]  body acc [m/s^2]")
     for row in table():
-        print(f"{row['case']:28s} {row['substeps']:8d}  {row['body_disp_m']:13.2e}  "
-              f"{row['wheel_disp_m']:14.2e}  {row['body_acc_mps2']:16.2e}")  # fmt: skip
+        print(
+            f"{row['case']:28s} {row['substeps']:8d}  {row['body_disp_m']:13.2e}  "
+            f"{row['wheel_disp_m']:14.2e}  {row['body_acc_mps2']:16.2e}"
+        )
 
 
 if __name__ == "__main__":

@@ -45,33 +45,63 @@ def _load() -> str:
 def _single(quick: bool) -> list[str]:
     steps = 5_000 if quick else 20_000
     rates = {i: cases.single_env_rate(i, steps) for i in ("Pendulum-v1", *IDS)}
-    lines = ["## Single env through `gym.make` (wrappers included, resets included)", "",
-             "| env | steps/s | us/step | vs Pendulum-v1 | real-time factor |",
-             "|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        "## Single env through `gym.make` (wrappers included, resets included)",
+        "",
+        "| env | steps/s | us/step | vs Pendulum-v1 | real-time factor |",
+        "|---|---|---|---|---|",
+    ]
     for env_id, rate in rates.items():
-        lines.append(f"| {env_id} | {rate:,.0f} | {1e6 / rate:.1f} | "
-                     f"{rate / rates['Pendulum-v1']:.2f}x | {rate * DT_S:,.0f} |")  # fmt: skip
-    lines += ["", "Target: McPherson-v0 >= 2.0x Pendulum-v1. Real-time factor: simulated seconds "
-              "(10 ms per step) per wall second.", ""]  # fmt: skip
-    lines += ["### Per-step breakdown [us]", "", "| part | " + " | ".join(IDS) + " |",
-              "|---|" + "---|" * len(IDS)]  # fmt: skip
+        lines.append(
+            f"| {env_id} | {rate:,.0f} | {1e6 / rate:.1f} | "
+            f"{rate / rates['Pendulum-v1']:.2f}x | {rate * DT_S:,.0f} |"
+        )
+    lines += [
+        "",
+        "Target: McPherson-v0 >= 2.0x Pendulum-v1. Real-time factor: simulated seconds "
+        "(10 ms per step) per wall second.",
+        "",
+    ]
+    lines += [
+        "### Per-step breakdown [us]",
+        "",
+        "| part | " + " | ".join(IDS) + " |",
+        "|---|" + "---|" * len(IDS),
+    ]
     parts = {i: cases.step_breakdown(i, 5_000 if quick else 20_000) for i in IDS}
-    for part in ("total", "wrappers", "env.step", "kernel", "action check", "observation", "info",
-                 "rest of step", "reset per step"):  # fmt: skip
+    for part in (
+        "total",
+        "wrappers",
+        "env.step",
+        "kernel",
+        "action check",
+        "observation",
+        "info",
+        "rest of step",
+        "reset per step",
+    ):
         lines.append(f"| {part} | " + " | ".join(f"{parts[i][part] * 1e6:.2f}" for i in IDS) + " |")
-    lines += ["", "`total` is one step through `gym.make` inside an episode; `env.step` the "
-              "unwrapped env's step, made of the kernel call (RK4, outputs, failure check, reward, "
-              "observation; numba dispatch included), the action check, the float32 observation, "
-              "the info dicts and the rest; `reset per step` the episode start (road synthesis) "
-              "spread over the 1000 steps of an episode.", ""]  # fmt: skip
+    lines += [
+        "",
+        "`total` is one step through `gym.make` inside an episode; `env.step` the "
+        "unwrapped env's step, made of the kernel call (RK4, outputs, failure check, reward, "
+        "observation; numba dispatch included), the action check, the float32 observation, "
+        "the info dicts and the rest; `reset per step` the episode start (road synthesis) "
+        "spread over the 1000 steps of an episode.",
+        "",
+    ]
     return lines
 
 
 def _vector(quick: bool) -> list[str]:
-    lines = ["## Vector env (`gym.make_vec`, native) against CartPole-v1's vector env", "",
-             "| N | env | env-steps/s in episode | with autoreset (amortised) | us per batch step "
-             "| of which infos | episode start (all N) [s] | road memory [MB] | CartPole-v1 "
-             "env-steps/s |", "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        "## Vector env (`gym.make_vec`, native) against CartPole-v1's vector env",
+        "",
+        "| N | env | env-steps/s in episode | with autoreset (amortised) | us per batch step "
+        "| of which infos | episode start (all N) [s] | road memory [MB] | CartPole-v1 "
+        "env-steps/s |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for n in SIZES:
         steps = max(20, min(200, 200_000 // n)) if not quick else max(10, min(100, 50_000 // n))
         cartpole = cases.cartpole_vector_rate(n, 4 * steps)
@@ -82,10 +112,14 @@ def _vector(quick: bool) -> list[str]:
                 f"{r['step'] * 1e6:,.0f} | {(r['step'] - r['step_arrays']) * 1e6:,.0f} | "
                 f"{r['reset']:.2f} | {r['road_bytes'] / 1e6:,.0f} | {cartpole:,.0f} |"
             )
-    lines += ["", "Target: >= 1 000 000 env-steps/s at N = 1024. `in episode`: batch steps with no "
-              "episode ending; `with autoreset`: over whole 1000-step episodes, each env starting "
-              "its next episode (new random road, realised by FFT) once per episode; road memory: "
-              "the realised roads (float64; `road_dtype=\"float32\"` halves it).", ""]  # fmt: skip
+    lines += [
+        "",
+        "Target: >= 1 000 000 env-steps/s at N = 1024. `in episode`: batch steps with no "
+        "episode ending; `with autoreset`: over whole 1000-step episodes, each env starting "
+        "its next episode (new random road, realised by FFT) once per episode; road memory: "
+        'the realised roads (float64; `road_dtype="float32"` halves it).',
+        "",
+    ]
     return lines
 
 
@@ -93,18 +127,26 @@ def _ppo(quick: bool) -> list[str]:
     steps = 2048 if quick else 4096
     fps = {i: cases.ppo_frames_per_second(i, steps) for i in ("Pendulum-v1", IDS[0])}
     ratio = fps[IDS[0]] / fps["Pendulum-v1"]
-    return ["## SB3 PPO training frames/s (defaults, 1 env, CPU)", "",
-            "| env | frames/s | vs Pendulum-v1 |", "|---|---|---|",
-            *(f"| {i} | {v:,.0f} | {v / fps['Pendulum-v1']:.0%} |" for i, v in fps.items()),
-            "", f"Target: >= 90 % of Pendulum-v1 ({steps} steps each). Measured: {ratio:.0%}.",
-            ""]  # fmt: skip
+    return [
+        "## SB3 PPO training frames/s (defaults, 1 env, CPU)",
+        "",
+        "| env | frames/s | vs Pendulum-v1 |",
+        "|---|---|---|",
+        *(f"| {i} | {v:,.0f} | {v / fps['Pendulum-v1']:.0%} |" for i, v in fps.items()),
+        "",
+        f"Target: >= 90 % of Pendulum-v1 ({steps} steps each). Measured: {ratio:.0%}.",
+        "",
+    ]
 
 
 def _start(quick: bool) -> list[str]:
     warm = min((cases.fresh_process() for _ in range(3)), key=lambda r: r["process wall"])
-    lines = ["## Fresh process (numba kernels cached on disk)", "",
-             "| phase | warm start [s] |" + ("" if quick else " first call, empty cache [s] |"),
-             "|---|---|" + ("" if quick else "---|")]  # fmt: skip
+    lines = [
+        "## Fresh process (numba kernels cached on disk)",
+        "",
+        "| phase | warm start [s] |" + ("" if quick else " first call, empty cache [s] |"),
+        "|---|---|" + ("" if quick else "---|"),
+    ]
     cold = None if quick else cases.fresh_process(cold=True, vector=True)
     for key in ("import", "gym.make", "reset", "first step", "process wall"):
         lines.append(
@@ -113,21 +155,29 @@ def _start(quick: bool) -> list[str]:
     if cold is not None:
         key = "vector env N=64 (parallel kernel)"
         lines.append(f"| {key} | - | {cold[key]:.2f} |")
-    lines += ["", "Target: warm start (import, gym.make, reset, first step) under 1 s. `process "
-              "wall` includes the interpreter's own start; most of a warm start is numba's "
-              "initialisation (importing numba, and scipy.linalg for its BLAS check).",
-              ""]  # fmt: skip
+    lines += [
+        "",
+        "Target: warm start (import, gym.make, reset, first step) under 1 s. `process "
+        "wall` includes the interpreter's own start; most of a warm start is numba's "
+        "initialisation (importing numba, and scipy.linalg for its BLAS check).",
+        "",
+    ]
     return lines
 
 
 def _accuracy() -> list[str]:
-    lines = ["## RK4 substep accuracy (5 cm bump at 20 m/s, bang-bang 3 kN, vs solve_ivp "
-             "DOP853 rtol 1e-11)", "",
-             "| case | substeps | body disp [m] | wheel disp [m] | body acc [m/s^2] |",
-             "|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        "## RK4 substep accuracy (5 cm bump at 20 m/s, bang-bang 3 kN, vs solve_ivp "
+        "DOP853 rtol 1e-11)",
+        "",
+        "| case | substeps | body disp [m] | wheel disp [m] | body acc [m/s^2] |",
+        "|---|---|---|---|---|",
+    ]
     for row in substeps.table():
-        lines.append(f"| {row['case']} | {row['substeps']} | {row['body_disp_m']:.1e} | "
-                     f"{row['wheel_disp_m']:.1e} | {row['body_acc_mps2']:.1e} |")  # fmt: skip
+        lines.append(
+            f"| {row['case']} | {row['substeps']} | {row['body_disp_m']:.1e} | "
+            f"{row['wheel_disp_m']:.1e} | {row['body_acc_mps2']:.1e} |"
+        )
     lines += ["", "The envs use 4 substeps per 10 ms (part of the v0 behaviour).", ""]
     return lines
 
@@ -147,12 +197,14 @@ def main(argv: list[str] | None = None) -> str:
             "runs/throughput-quick.md" if args.quick else "results/throughput.md"
         )
     head = [
-        "# Throughput", "",
+        "# Throughput",
+        "",
         f"{datetime.date.today()}, {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {np.__version__}, "
         f"numba {numba.__version__} (threads {numba.config.NUMBA_NUM_THREADS}), load average "
-        f"at start {_load()}{' (--quick)' if args.quick else ''}.", "",
-    ]  # fmt: skip
+        f"at start {_load()}{' (--quick)' if args.quick else ''}.",
+        "",
+    ]
     sections = [_single, _vector, _ppo, _start]
     lines = head
     for section in sections:

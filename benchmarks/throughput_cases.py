@@ -208,8 +208,9 @@ def fresh_process(cold: bool = False, vector: bool = False) -> dict[str, float]:
             env["NUMBA_CACHE_DIR"] = cache
         code = "import json\nVECTOR = " + repr(vector) + "\n" + WARM_START
         start = time.perf_counter()
-        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             env=env, check=True)  # fmt: skip
+        res = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+        )
         wall = time.perf_counter() - start
     out = json.loads(res.stdout.strip().splitlines()[-1])
     out["process wall"] = wall

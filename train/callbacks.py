@@ -100,11 +100,16 @@ class FixedEpisodesEval(EvalCallback):
         if self.evaluations_results:  # a resumed run: the earlier evaluations and the best
             self.best_mean_reward = float(np.max(np.mean(self.evaluations_results, axis=1)))
             if not keep.all():
-                np.savez(log, timesteps=steps[keep], results=results[keep],
-                         ep_lengths=lengths[keep])  # fmt: skip
+                np.savez(
+                    log, timesteps=steps[keep], results=results[keep], ep_lengths=lengths[keep]
+                )
         else:  # a start from scratch: nothing of an earlier attempt is kept
-            for name in ("evaluations.npz", "best_model.zip", "best_vecnormalize.pkl",
-                         "best_vecnormalize.npz"):  # fmt: skip
+            for name in (
+                "evaluations.npz",
+                "best_model.zip",
+                "best_vecnormalize.pkl",
+                "best_vecnormalize.npz",
+            ):
                 (log_dir / name).unlink(missing_ok=True)
 
     def _init_callback(self) -> None:

@@ -239,10 +239,17 @@ def run_metrics(run_dir: pathlib.Path, config: dict, session: dict[str, Any]) ->
     wrappers = run_wrappers(config)
     policy = load_policy(run_dir / "policy.npz")
     costs = episode_costs(lambda env: policy, env_id, env_kwargs, seeds, wrappers)
-    out = {"env_id": env_id, "algo": config["algo"], "seed": config["seed"],
-           "env_kwargs": env_kwargs, **session, "eval_seeds": seeds,
-           "eval_costs": [float(c) for c in costs], "eval_cost_mean": float(np.mean(costs)),
-           "eval_cost_std": float(np.std(costs))}  # fmt: skip
+    out = {
+        "env_id": env_id,
+        "algo": config["algo"],
+        "seed": config["seed"],
+        "env_kwargs": env_kwargs,
+        **session,
+        "eval_seeds": seeds,
+        "eval_costs": [float(c) for c in costs],
+        "eval_cost_mean": float(np.mean(costs)),
+        "eval_cost_std": float(np.std(costs)),
+    }
     log = run_dir / "eval" / "evaluations.npz"
     if log.is_file():
         steps, cost = read_evaluations(log)

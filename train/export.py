@@ -92,9 +92,12 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
         )
         if isinstance(head, nn.Sequential):  # gSDE: Linear, then Hardtanh on the mean
             parts = list(head)
-            if not (len(parts) == 2 and isinstance(parts[0], nn.Linear)
-                    and isinstance(parts[1], nn.Hardtanh)
-                    and parts[1].min_val == -parts[1].max_val):  # fmt: skip
+            if not (
+                len(parts) == 2
+                and isinstance(parts[0], nn.Linear)
+                and isinstance(parts[1], nn.Hardtanh)
+                and parts[1].min_val == -parts[1].max_val
+            ):
                 raise ExportError(f"SAC actor head {head} is not Linear + symmetric Hardtanh")
             head, mean_clip = parts[0], float(parts[1].max_val)
     else:

@@ -146,8 +146,9 @@ def check_env_config(config: dict[str, Any], env_config: dict[str, Any], run_dir
         EnvConfig.from_dict(recorded)
     except (ValueError, TypeError) as exc:
         raise RunError(f"{path}: env_config is not a valid env config: {exc}") from exc
-    changed = sorted(k for k in set(recorded) | set(env_config)
-                     if recorded.get(k) != env_config.get(k))  # fmt: skip
+    changed = sorted(
+        k for k in set(recorded) | set(env_config) if recorded.get(k) != env_config.get(k)
+    )
     if changed:
         raise RunError(
             f"{path}: the env its env_kwargs make today differs from the recorded env_config "

@@ -199,8 +199,9 @@ def check_setup(
             layer = layer.env
         if new:  # the model on n_envs envs, as training builds it
             more = [partial(envs.make_env, env_id, env_kwargs, hp.env_wrappers)] * (hp.n_envs - 1)
-            venv = envs.normalize(DummyVecEnv([lambda: env, *more]), hp.normalize, None,
-                                  training=True)  # fmt: skip
+            venv = envs.normalize(
+                DummyVecEnv([lambda: env, *more]), hp.normalize, None, training=True
+            )
             ALGOS[config["algo"]](hp.policy, venv, device="cpu", verbose=0, **hp.algo_kwargs)
         env.close()
     except (TypeError, AssertionError) as exc:  # a wrapper's or SB3's check of its arguments
@@ -395,14 +396,20 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
     env_id, env_kwargs, seeds = config["env_id"], config["env_kwargs"], config["eval_seeds"]
     stats = cb.companions(checkpoint)[0] if checkpoint is not None else None
     venv = envs.make_train_env(
-        env_id, hp.n_envs, env_kwargs, run_dir / "monitor" / f"train_{segment}", args.vec,
+        env_id,
+        hp.n_envs,
+        env_kwargs,
+        run_dir / "monitor" / f"train_{segment}",
+        args.vec,
         hp.env_wrappers,
-    )  # fmt: skip
+    )
     venv = envs.normalize(venv, hp.normalize, stats, training=True)
     eval_env = envs.normalize(
-        envs.make_eval_env(env_id, env_kwargs, seeds, hp.env_wrappers), hp.normalize, None,
+        envs.make_eval_env(env_id, env_kwargs, seeds, hp.env_wrappers),
+        hp.normalize,
+        None,
         training=False,
-    )  # fmt: skip
+    )
     model = build_model(config, run_dir, venv, checkpoint, hp)
     if checkpoint is not None:
         model.set_random_seed(config["seed"] + segment)
@@ -429,8 +436,11 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
                 progress_bar=not args.no_progress,
             )
         except KeyboardInterrupt:
-            print(f"interrupted: python -m train.train --resume {run_dir} continues it from "
-                  "its newest checkpoint (or from the start)", file=sys.stderr)  # fmt: skip
+            print(
+                f"interrupted: python -m train.train --resume {run_dir} continues it from "
+                "its newest checkpoint (or from the start)",
+                file=sys.stderr,
+            )
             raise
     elapsed = time.perf_counter() - t0
     checkpoints.save_now()

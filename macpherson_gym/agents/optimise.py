@@ -38,8 +38,9 @@ class PassiveOptimum:
     evaluations: int
 
 
-def passive_cost(env_id: str, params: Any, episodes: int, duration_s: float,
-                 env_kwargs: dict | None = None) -> float:  # fmt: skip
+def passive_cost(
+    env_id: str, params: Any, episodes: int, duration_s: float, env_kwargs: dict | None = None
+) -> float:
     """Mean episode cost of the passive car with ``params`` over road seeds ``0..episodes-1``."""
     env = gym.make(env_id, params=params, duration_s=duration_s, **(env_kwargs or {}))
     return float(np.mean([-rollout(env, None, seed=s)["reward"].mean() for s in range(episodes)]))
@@ -69,9 +70,18 @@ def optimise_passive(
             cache[key] = passive_cost(env_id, params, episodes, duration_s, env_kwargs)
         return cache[key]
 
-    res = minimize(objective, np.zeros(2), method="Nelder-Mead",
-                   options={"maxfev": max_evaluations, "xatol": 0.02, "fatol": 1e-4,
-                            "initial_simplex": [[0, 0], [0.4, 0], [0, 0.4]]})  # fmt: skip
+    res = minimize(
+        objective,
+        np.zeros(2),
+        method="Nelder-Mead",
+        options={
+            "maxfev": max_evaluations,
+            "xatol": 0.02,
+            "fatol": 1e-4,
+            "initial_simplex": [[0, 0], [0.4, 0], [0, 0.4]],
+        },
+    )
     params, fk, fc = candidate(res.x)
-    return PassiveOptimum(params, float(fk), float(fc), float(res.fun), cache[(0.0, 0.0)],
-                          len(cache))  # fmt: skip
+    return PassiveOptimum(
+        params, float(fk), float(fc), float(res.fun), cache[(0.0, 0.0)], len(cache)
+    )

@@ -63,9 +63,12 @@ class SkyhookAgent(Agent):
     """``F = c (-alpha v_s + (1 - alpha) v_u)``; ``law`` is skyhook, groundhook or hybrid."""
 
     def __init__(
-        self, env: gym.Env, law: str = "skyhook", gain: float | None = None,
+        self,
+        env: gym.Env,
+        law: str = "skyhook",
+        gain: float | None = None,
         alpha: float | None = None,
-    ) -> None:  # fmt: skip
+    ) -> None:
         if law not in ("skyhook", "groundhook", "hybrid"):
             raise ValueError(f"law must be skyhook, groundhook or hybrid, got {law!r}")
         super().__init__(obs_size(env))

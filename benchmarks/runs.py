@@ -21,7 +21,7 @@ import numpy as np
 import macpherson_gym  # noqa: F401  (registers the envs)
 from macpherson_gym._validation import reject_unknown
 from macpherson_gym.evaluation import rollout
-from macpherson_gym.models.quarter_car import G
+from macpherson_gym.models.kernel_support import G
 from macpherson_gym.roads import ISO8608, Bump, Chirp, Flat, Pothole, Sine, Step
 
 __all__ = ["run_env", "full_env_id", "road_rate", "parse_road", "ROADS"]

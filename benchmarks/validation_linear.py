@@ -32,9 +32,10 @@ from scipy.signal import lsim
 
 from macpherson_gym import metrics
 from macpherson_gym.models import mcpherson, quarter_car
+from macpherson_gym.models.kernel_support import G
 from macpherson_gym.models.linear import modes_from_state_matrix
 from macpherson_gym.models.mcpherson_linear import second_order_matrices
-from macpherson_gym.models.quarter_car import OUTPUT_NAMES, G, QuarterCarParams
+from macpherson_gym.models.quarter_car import OUTPUT_NAMES, QuarterCarParams
 from macpherson_gym.roads import Bump
 
 from .runs import run_env

@@ -21,7 +21,7 @@ def _imports(path):
 
 def test_models_and_roads_import_only_numpy():
     files = list((ROOT / "macpherson_gym" / "models").glob("*.py"))
-    files.append(ROOT / "macpherson_gym" / "roads.py")
+    files += sorted((ROOT / "macpherson_gym").glob("road*.py"))
     for path in files:
         third_party = {m for m in _imports(path) if m not in STDLIB}
         assert third_party <= {"numpy", "numba"}, (path.name, third_party)

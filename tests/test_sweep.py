@@ -5,7 +5,7 @@ import pytest
 
 from benchmarks import sweep
 from benchmarks.runs import parse_road, run_env
-from macpherson_gym.models.quarter_car import G
+from macpherson_gym.models.kernel_support import G
 from macpherson_gym.roads import ISO8608, Bump, Step
 
 

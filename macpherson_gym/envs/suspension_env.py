@@ -198,7 +198,7 @@ class SuspensionEnv(gym.Env):
         from ..models.mcpherson_loads import component_loads
 
         x = self.get_state()["x"]
-        out = self._outputs(x, self._k)
+        out = self.outputs(x, self._k)
         i = self._k * self.integrator.points_per_step
         zd = float(self.batch.road_zd[0, i])
         loads = component_loads(
@@ -219,7 +219,7 @@ class SuspensionEnv(gym.Env):
         self._last_obs = obs.astype(np.float32)
         return self._last_obs
 
-    def _outputs(self, x, k: int) -> dict:
+    def outputs(self, x, k: int) -> dict:
         """Every output (``kernel_support.OUTPUTS``) and the road height of full state ``x`` at
         control step ``k`` of the current episode (the kernel's values, for tests and tools)."""
         i = k * self.integrator.points_per_step

@@ -25,7 +25,7 @@ Threads: from :data:`PARALLEL_MIN_ENVS` envs (or with ``parallel=True``) the ker
 numba's threads. Unless ``NUMBA_THREADING_LAYER`` says otherwise, the vector env then selects
 numba's ``workqueue`` layer, whose idle threads sleep: OpenMP's spinning threads make every
 batch step wait for a time slice when another process or torch's own threads share the cores
-(measured 5-8x slower on 2 cores next to one busy process). That layer aborts the process when
+(the README's Speed section has the figures). That layer aborts the process when
 two Python threads launch parallel work at once, so every parallel kernel call of every vector
 env holds one process-wide lock: vector envs may be stepped from several threads (their kernel
 calls take turns; each uses all of numba's threads anyway), with the same numbers.
@@ -41,9 +41,10 @@ envs' generators and the draws of their episodes).
 Options: those of the single env (same names and validation), plus ``road_dtype``:
 ``"float64"`` (default) stores the realised roads exactly; ``"float32"`` halves their memory
 (``n_steps * 2 * substeps + 1`` points per env and array: 128 KB per env in float64 at the
-defaults, 1.05 GB at N = 8192) at a relative rounding of the road input of 6e-8 (measured over
-10 s episodes: observations within 2.4e-7, rewards within 2e-6 relative; the tests bound it), and
-``parallel`` (None: threads from :data:`PARALLEL_MIN_ENVS` envs, where they start to pay).
+defaults, 1.05 GB at N = 8192) at a relative rounding of the road input of 6e-8 (float32's; its
+effect on observations and rewards is bounded by the tests and given in the README), and
+``parallel`` (None: threads from :data:`PARALLEL_MIN_ENVS` envs, where they start to pay; the
+attribute ``parallel`` says which).
 Being all or nothing, episode starts hold the new roads until they commit them: when all N envs
 start at once, up to the road memory again for that moment.
 Many episodes starting at once (from :data:`.vector_starts.THREADED_STARTS_MIN`) are drawn on
@@ -131,8 +132,8 @@ class SuspensionVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.batch = EpisodeBatch(config, self.num_envs, road_dtype)
-        self._parallel = self.num_envs >= PARALLEL_MIN_ENVS if parallel is None else bool(parallel)
-        if self._parallel:
+        self.parallel = self.num_envs >= PARALLEL_MIN_ENVS if parallel is None else bool(parallel)
+        if self.parallel:
             _prefer_sleeping_threads()
         self.starts = EpisodeStarts(self.batch, int(_NUMBA_CONFIG.NUMBA_NUM_THREADS))
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
@@ -188,7 +189,7 @@ class SuspensionVectorEnv(VectorEnv):
         drawn = self.starts.draw(envs, seeds, options)
         self.batch.mode[:] = SKIP
         self.starts.commit(envs, drawn)
-        self.batch.run(self._parallel)
+        self.batch.run(self.parallel)
         self._autoreset[envs] = False
         self._add_noise(envs)
         self._started = True
@@ -231,7 +232,7 @@ class SuspensionVectorEnv(VectorEnv):
         drawn = self.starts.draw(envs, [None] * len(envs), [None] * len(envs))
         np.clip(a, -1.0, 1.0, out=batch.actions)
         self.starts.commit(envs, drawn)
-        self.batch.run(self._parallel)
+        self.batch.run(self.parallel)
         failed = batch.flags[:, 0] > 0
         truncated = batch.flags[:, 1] > 0
         rewards = batch.info[:, 0].copy()
@@ -260,6 +261,11 @@ class SuspensionVectorEnv(VectorEnv):
         return sync_infos(self.batch, keys, penalty, started, stepped, failed)
 
     # ------------------------------------------------------------------ access
+    @property
+    def autoreset_pending(self) -> np.ndarray:
+        """Envs whose episode ended on the last step: the next step starts their next one."""
+        return self._autoreset.copy()
+
     def observations(self) -> np.ndarray:
         """The envs' current observations, shape ``(num_envs, n_obs)`` float32 (a copy)."""
         return self.batch.obs.astype(np.float32)

@@ -37,7 +37,7 @@ from . import quarter_car_kernel
 from .contract import N_ACTUATORS
 
 # G stays importable from here (benchmarks.runs and .validation_linear, tests/test_sweep.py)
-from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS, G  # noqa: F401
+from .kernel_support import LINEAR_OUTPUTS, O_STRUT_RATE, OUTPUTS
 from .linear import modes_from_state_matrix
 from .model_kernel import QUARTER_CAR, ROW_OUTPUTS, evaluate_rows
 from .params_base import ParamsBase

@@ -186,7 +186,7 @@ def test_semi_active_force_only_dissipates(env_id):
     for a in np.sin(np.arange(300) * 0.37):
         env.step(np.array([a]))
         x = env.unwrapped.get_state()["x"]
-        force = env.unwrapped._outputs(x, env.unwrapped._k)["actuator_force_n"]
+        force = env.unwrapped.outputs(x, env.unwrapped.get_state()["step"])["actuator_force_n"]
         assert force * model.strut_rate(x[:-1], p) <= 1e-12
 
 

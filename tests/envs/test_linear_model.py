@@ -20,7 +20,7 @@ def _discrete_state(env):
     st = u.get_state()
     x = st["x"].copy()
     n_q = u.model.VERTICAL_SHIFT.size
-    x[:n_q] -= u.model.VERTICAL_SHIFT * u._outputs(st["x"], st["step"])["road_height_m"]
+    x[:n_q] -= u.model.VERTICAL_SHIFT * u.outputs(st["x"], st["step"])["road_height_m"]
     return np.concatenate([x, st["delay_buffer"]])
 
 

@@ -101,8 +101,8 @@ def test_threaded_episode_starts_equal_single_envs(env_id):
 def test_parallel_kernel_equals_serial_kernel(env_id):
     n = 64
     runs = [gym.make_vec(env_id, num_envs=n, duration_s=0.3, parallel=p) for p in (False, True)]
-    assert [r.unwrapped._parallel for r in runs] == [False, True]
-    assert gym.make_vec(env_id, num_envs=PARALLEL_MIN_ENVS).unwrapped._parallel
+    assert [r.unwrapped.parallel for r in runs] == [False, True]
+    assert gym.make_vec(env_id, num_envs=PARALLEL_MIN_ENVS).unwrapped.parallel
     rng = np.random.default_rng(1)
     _assert_same(runs[0].reset(seed=5), runs[1].reset(seed=5), "reset")
     for t in range(40):
@@ -244,7 +244,7 @@ def test_a_failed_reset_changes_no_env(env_id, failure, n):
     for t in range(10):  # to the end of the first episodes: autoresets pending
         actions = rng.uniform(-1, 1, size=(n, 1))
         _assert_same(vec.step(actions), twin.step(actions), f"step {t}")
-    assert vec.unwrapped._autoreset.all()
+    assert vec.unwrapped.autoreset_pending.all()
     call, error = _failed_resets(n)[failure]
     with pytest.raises(error):
         call(vec)
@@ -281,7 +281,7 @@ N, STEPS = {n}, {steps}
 def make():
     vec = gym.make_vec("macpherson_gym/QuarterCar-v0", num_envs=N, duration_s=0.2,
                        road={{"type": "Bump"}})  # cheap roads: the time goes to the kernel
-    assert vec.unwrapped._parallel
+    assert vec.unwrapped.parallel
     return vec
 
 def run(vec, seed, out, barrier=None):

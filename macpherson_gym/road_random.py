@@ -13,7 +13,16 @@ import numpy as np
 from ._validation import check_choice, check_range
 from .road_shapes import Bump, Concrete, Pothole, Road, Sum
 
-__all__ = ["ISO8608", "ISO8608_GD_N0", "iso8608_psd", "Mix", "check_grid", "MAX_FFT_POINTS"]
+__all__ = [
+    "ISO8608",
+    "ISO8608_GD_N0",
+    "iso8608_psd",
+    "Mix",
+    "check_grid",
+    "MAX_FFT_POINTS",
+    "FFT_SIZES",
+    "fast_length",
+]
 
 #: Geometric-mean displacement PSD Gd(n0) of each ISO 8608 class at n0 = 0.1 cycles/m [m^3].
 ISO8608_GD_N0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}
@@ -22,6 +31,25 @@ WAVINESS = 2.0  # [-] ISO 8608 exponent w
 
 #: the longest FFT an ISO 8608 synthesis may take (256 MiB of float64 per array)
 MAX_FFT_POINTS = 2**25
+#: how an ISO 8608 synthesis sizes its FFT: ``"even"`` the shortest even length (the v0 envs;
+#: a length with a large prime factor, e.g. 8002 = 2 * 4001, costs ~20x a fast one) or
+#: ``"fast"`` the shortest even length whose prime factors are 2, 3 and 5 only (the v1 envs)
+FFT_SIZES = ("even", "fast")
+
+
+def fast_length(n: int) -> int:
+    """The smallest even number >= ``n`` with no prime factor above 5 (a fast FFT length)."""
+    best, p2 = 2 * n + 2, 2
+    while p2 < best:  # 2^a (a >= 1) 3^b 5^c: walk the 3^b 5^c products for each power of 2
+        p23 = p2
+        while p23 < best:
+            m = p23
+            while m < n:
+                m *= 5
+            best = min(best, m)
+            p23 *= 3
+        p2 *= 2
+    return best
 
 
 def check_grid(road: Road, dx_m: float, n_points: int) -> None:
@@ -33,7 +61,7 @@ def check_grid(road: Road, dx_m: float, n_points: int) -> None:
     if isinstance(road, ISO8608):
         road.fft_points(dx_m, n_points)
     elif isinstance(road, Mix):
-        ISO8608().fft_points(dx_m, n_points)  # Mix draws ISO8608 roads of default n_min
+        ISO8608(fft_size=road.fft_size).fft_points(dx_m, n_points)  # Mix's: default n_min
     elif isinstance(road, Sum):
         for part in road.parts:
             check_grid(part, dx_m, n_points)
@@ -54,7 +82,9 @@ class ISO8608(Concrete):
     ``k / L`` (``L`` at least ``2 / n_min``) with amplitudes ``sqrt(2 Gd(n_k) dn)``, between
     ``n_min`` and ``min(n_max, max_frequency_hz / speed)``; the slope is the exact derivative of
     the same harmonic sum, and the mean height is zero. The phases are drawn by :meth:`realize`
-    (:meth:`sample` returns the road itself).
+    (:meth:`sample` returns the road itself). ``fft_size`` (:data:`FFT_SIZES`) sets the FFT
+    length ``L / dx``: a ``"fast"`` one is up to a few per cent longer, which moves the harmonics
+    onto a slightly finer grid (the same PSD; other roads for the same seed).
     """
 
     road_class: str = "C"  # ISO 8608 class, "A" to "H"
@@ -62,9 +92,11 @@ class ISO8608(Concrete):
     n_max: float = 10.0  # [cycles/m] highest spatial frequency synthesised
     max_frequency_hz: float = 50.0  # [Hz] temporal band limit at the episode's speed
     length_m: float = np.inf  # [m] unbounded
+    fft_size: str = "even"  # FFT length rule (FFT_SIZES): "fast" in the v1 envs
 
     def __post_init__(self) -> None:
         check_choice("road_class", self.road_class, ISO8608_GD_N0)
+        check_choice("fft_size", self.fft_size, FFT_SIZES)
         check_range("n_min", self.n_min, 0.0, low_open=True)
         check_range("n_max", self.n_max, self.n_min, low_open=True)
         check_range("max_frequency_hz", self.max_frequency_hz, 0.0, low_open=True)
@@ -73,6 +105,8 @@ class ISO8608(Concrete):
         """FFT length of a synthesis on ``n_points`` points ``dx_m`` [m] apart (checked)."""
         n_fft = int(max(n_points, np.ceil(2.0 / (self.n_min * dx_m))))
         n_fft += n_fft % 2
+        if self.fft_size == "fast" and n_fft <= MAX_FFT_POINTS:
+            n_fft = fast_length(n_fft)
         if n_fft > MAX_FFT_POINTS:
             raise ValueError(
                 f"n_min = {self.n_min} cycles/m on a road grid of {n_points} points {dx_m:.3g} m "
@@ -116,8 +150,10 @@ class Mix:
     event_height_m: tuple[float, float] = (0.02, 0.08)  # [m]
     event_length_m: tuple[float, float] = (0.5, 2.0)  # [m]
     length_m: float = np.inf
+    fft_size: str = "even"  # of the ISO 8608 roads it draws (ISO8608.fft_size)
 
     def __post_init__(self) -> None:
+        check_choice("fft_size", self.fft_size, FFT_SIZES)
         for name in ("classes", "event_height_m", "event_length_m"):  # lists would not hash
             object.__setattr__(self, name, tuple(getattr(self, name)))
         if not self.classes:
@@ -139,7 +175,8 @@ class Mix:
 
     def sample(self, rng: np.random.Generator, road_length_m: float) -> Sum:
         """Draw this episode's concrete road (an ISO 8608 road plus an optional event)."""
-        parts: list[Road] = [ISO8608(self.classes[int(rng.integers(len(self.classes)))])]
+        road_class = self.classes[int(rng.integers(len(self.classes)))]
+        parts: list[Road] = [ISO8608(road_class, fft_size=self.fft_size)]
         if rng.uniform() < self.event_probability:
             is_bump = rng.uniform() < 0.5
             height = float(rng.uniform(*self.event_height_m))

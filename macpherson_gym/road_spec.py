@@ -11,7 +11,7 @@ so a training distribution can be given on the command line
 Examples
 --------
 >>> road_from_spec({"type": "Mix", "classes": ["A", "D"], "event_height_m": [0.02, 0.1]})
-Mix(classes=('A', 'D'), event_probability=0.3, event_height_m=(0.02, 0.1), event_length_m=(0.5, 2.0), length_m=inf)
+Mix(classes=('A', 'D'), event_probability=0.3, event_height_m=(0.02, 0.1), event_length_m=(0.5, 2.0), length_m=inf, fft_size='even')
 >>> road_from_spec({"type": "Sum", "parts": [{"type": "ISO8608", "road_class": "B"},
 ...                                          {"type": "Bump", "height": 0.05, "length": 1.0}]})
 ... # doctest: +ELLIPSIS

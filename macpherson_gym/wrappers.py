@@ -21,7 +21,7 @@ Examples
 >>> env = PassiveRelativeReward(env)
 >>> _, info = env.reset(seed=0)
 >>> info["road"], 5 <= info["speed_mps"] <= 30
-(ISO8608(road_class='D', n_min=0.01, n_max=10.0, max_frequency_hz=50.0, length_m=inf), True)
+(ISO8608(road_class='D', n_min=0.01, n_max=10.0, max_frequency_hz=50.0, length_m=inf, fft_size='even'), True)
 >>> total = 0.0
 >>> while True:
 ...     _, r, terminated, truncated, _ = env.step(env.action_space.sample() * 0.0)

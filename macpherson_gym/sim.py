@@ -5,8 +5,10 @@ Roads are realised once per episode on a grid of half substeps (distance ``speed
 ``h = dt / substeps``), so the RK4 stages of every substep read the road at grid points, with no
 interpolation. Every function here is batch-first and pure. The integration itself is the
 compiled kernel :func:`.sim_kernel.rk4`: :func:`step` and :func:`full_derivatives` loop it over a
-broadcast batch, and the envs' step kernels (:mod:`.envs.step_kernel`) call it directly, so the
-single env, the vector env, the LQR checks and the benchmarks all run the same code.
+broadcast batch (by the model's entry points, :func:`.sim_kernel.row_kernels`, so any model of
+the contract ``models.contract`` works, whatever its state width), and the envs' step kernels
+(:mod:`.envs.step_kernel`) call it directly, so the single env, the vector env, the LQR checks
+and the benchmarks all run the same code.
 """
 
 from __future__ import annotations
@@ -59,20 +61,23 @@ def full_derivatives(model: SuspensionModel, params, actuator: ActuatorConfig, x
     Parameters
     ----------
     model : SuspensionModel
-        ``macpherson_gym.models.quarter_car`` or ``macpherson_gym.models.mcpherson``.
+        A model module (``macpherson_gym.models.quarter_car``, ``macpherson_gym.models.mcpherson``
+        or any other satisfying the contract), of ``n = model.N_STATE`` states.
     params : the model's parameter dataclass
     actuator : ActuatorConfig
     x : ndarray, shape (..., n + 1)
+        The model's state [SI units of ``model.STATE_NAMES``] and the actuator force [N].
     command_n : ndarray, shape (...)
         Force command reaching the lag (after any delay) [N].
     z, zd : ndarray, shape (...)
         Road height [m] and rate [m/s] under the tyre.
     """
-    _check_full_state(x)
+    n_full = _check_full_state(model, x)
     args = (params.packed, x, command_n, z, zd)
     shape, rows = broadcast_rows(args, (True, True, False, False, False))
-    out = np.empty((rows[1].shape[0], sim_kernel.N_FULL))
-    sim_kernel.derivative_rows(model.MODEL_ID, *rows, *_actuator_flags(actuator), out)
+    out = np.empty((rows[1].shape[0], n_full))
+    derivative_rows = sim_kernel.row_kernels(model)[0]
+    derivative_rows(model.MODEL_ID, *rows, *_actuator_flags(actuator), out)
     return out.reshape(shape + out.shape[-1:])
 
 
@@ -80,12 +85,14 @@ def _actuator_flags(actuator: ActuatorConfig) -> tuple[bool, float]:
     return actuator.mode == "semi_active", float(actuator.time_constant_s)
 
 
-def _check_full_state(x) -> None:
-    n = sim_kernel.N_FULL
+def _check_full_state(model: SuspensionModel, x) -> int:
+    """The model's full-state width, after checking that ``x`` has it."""
+    n = sim_kernel.full_width(model)
     if np.shape(x)[-1:] != (n,):
         raise ValueError(
             f"x must have shape (..., {n}) ({n - 1} states and the force), got {np.shape(x)}"
         )
+    return n
 
 
 def step(
@@ -102,7 +109,11 @@ def step(
 
     Parameters
     ----------
+    model, params, actuator
+        As for :func:`full_derivatives`.
+    integrator : Integrator
     x : ndarray, shape (..., n + 1)
+        The model's state and the actuator force [N] (``n = model.N_STATE``).
     command_n : ndarray, shape (...)
         Force command [N], held over the period (zero-order hold).
     road_z, road_zd : ndarray, shape (..., 2 * substeps + 1)
@@ -112,15 +123,14 @@ def step(
     -------
     ndarray, shape (..., n + 1)
     """
-    _check_full_state(x)
+    n_full = _check_full_state(model, x)
     args = (params.packed, x, command_n, road_z, road_zd)
     shape, rows = broadcast_rows(args, (True, True, False, True, True))
     if rows[3].shape[1] != integrator.points_per_step + 1:
         raise ValueError(f"road_z must have {integrator.points_per_step + 1} points per period")
-    out = np.empty((rows[1].shape[0], sim_kernel.N_FULL))
+    out = np.empty((rows[1].shape[0], n_full))
     semi, tau = _actuator_flags(actuator)
     road = np.stack(rows[3:], axis=1)
-    sim_kernel.step_rows(
-        model.MODEL_ID, *rows[:3], road, semi, tau, integrator.h, integrator.substeps, out
-    )
+    step_rows = sim_kernel.row_kernels(model)[1]
+    step_rows(model.MODEL_ID, *rows[:3], road, semi, tau, integrator.h, integrator.substeps, out)
     return out.reshape(shape + out.shape[-1:])

@@ -35,6 +35,7 @@ import math
 
 import numba
 
+from ..models import model_kernel
 from ..models.kernel_support import (
     COMMON_PARAMS,
     O_BODY_ACC,
@@ -43,9 +44,9 @@ from ..models.kernel_support import (
     P_TRAVEL_LIMIT,
     jit,
 )
-from ..models.model_kernel import N_STATE, outputs, valid
+from ..models.model_kernel import derivative, outputs, valid
 from ..rewards import ACTION, TERM_TABLE, TERMS
-from ..sim_kernel import I_FORCE, N_FULL, load_state, rk4
+from ..sim_kernel import FULL_ZEROS, load_state, rk4
 
 __all__ = [
     "CONFIG",
@@ -69,9 +70,11 @@ __all__ = [
     "STEP",
     "START",
     "SKIP",
+    "step_env_of",
     "step_env",
     "step_serial",
     "step_parallel",
+    "kernels_for",
 ]
 
 STEP, START, SKIP = 0, 1, 2  # what the kernel does with an env (``mode``)
@@ -121,7 +124,6 @@ INFO_OFFSET = INFO.index(OUTPUTS[0])  # the output row starts here
 INFO_ROAD = INFO.index("road_height_m")
 TERM_COLUMNS = slice(INFO_TERMS, INFO_OFFSET)  # the reward terms' columns of ``info``
 N_INFO = len(INFO)
-_REST = (0.0,) * N_STATE  # the model state at the static equilibrium
 #: The reward terms of ``rewards.TERM_TABLE``, compiled in: each signal's column in the output
 #: row (-1: the action), its scale's index in the packed parameters (-1: the constant scale).
 N_TERMS = len(TERM_TABLE)
@@ -133,15 +135,16 @@ _TERM_SCALE = tuple(1.0 if isinstance(t.scale, str) else float(t.scale) for t in
 
 
 @jit(inline=True)
-def _observe(config, floats, i, road, grid):
-    """Observation of env ``i`` at road grid index ``grid`` (from its output row)."""
+def _observe(config, floats, i, road, grid, n_full):
+    """Observation of env ``i`` at road grid index ``grid`` (from its output row); the delay
+    buffer follows the full state (``n_full`` columns)."""
     n_ch, delay, preview = int(config[C_CHANNELS]), int(config[C_DELAY]), int(config[C_PREVIEW])
     obs, out = int(config[C_OBS]), int(config[C_INFO]) + INFO_OFFSET
     for j in range(n_ch):
         channel = int(config[N_CONFIG + n_ch + j])
         floats[i, obs + j] = floats[i, out + channel] / config[N_CONFIG + j]
     for j in range(delay):
-        floats[i, obs + n_ch + j] = floats[i, N_FULL + j]
+        floats[i, obs + n_ch + j] = floats[i, n_full + j]
     here, pps, scale = road[i, 0, grid], int(config[C_PPS]), config[C_PREVIEW_SCALE]
     for j in range(preview):
         floats[i, obs + n_ch + delay + j] = (road[i, 0, grid + (j + 1) * pps] - here) / scale
@@ -178,8 +181,9 @@ def _reward(config, p, action, floats, i):
 
 
 @jit(inline=True)
-def _start(config, floats, ints, road, i, model, p):
-    """Begin the episode of env ``i`` (its road and step count limit are already set)."""
+def _start(config, floats, ints, road, i, outputs, zeros, model, p):
+    """Begin the episode of env ``i`` (its road and step count limit are already set);
+    ``zeros``: the full state at the static equilibrium."""
     for j in range(int(config[C_PARAMS])):
         floats[i, j] = 0.0  # the equilibrium, at rest, no force, empty delay buffer
     ints[i, I_STEP] = ints[i, I_FAILURE] = ints[i, I_TRUNCATED] = 0
@@ -187,22 +191,25 @@ def _start(config, floats, ints, road, i, model, p):
     for j in range(INFO_OFFSET):
         floats[i, info + j] = 0.0
     z, zd = road[i, 0, 0], road[i, 1, 0]
-    outputs(model, p, _REST, 0.0, False, z, zd, floats, i, info + INFO_OFFSET)
+    outputs(model, p, zeros, 0.0, False, z, zd, floats, i, info + INFO_OFFSET)
     floats[i, info + INFO_ROAD] = z
-    _observe(config, floats, i, road, 0)
+    _observe(config, floats, i, road, 0, len(zeros))
 
 
-@jit
-def step_env(i, config, floats, ints, road):
+@jit(inline=True)
+def step_env_of(i, config, floats, ints, road, derivative, outputs, valid, zeros):
     """Advance env ``i`` by one control period, or start its episode; see the module docs.
 
-    Rows are indexed in place (``floats[i, j]``), not sliced, but for the parameters: each array
-    view costs an atomic reference-count update, which threads sharing the arrays contend for.
+    ``derivative``, ``outputs`` and ``valid`` are the model's compiled functions
+    (``model_kernel``'s module docs) and ``zeros`` a full-state tuple of its width (the state
+    and the actuator force). Rows are indexed in place (``floats[i, j]``), not sliced, but for
+    the parameters: each array view costs an atomic reference-count update, which threads
+    sharing the arrays contend for.
     """
     model, mode = int(config[C_MODEL]), ints[i, I_MODE]
     p = floats[i, int(config[C_PARAMS]) : int(config[C_ACTION])]
     if mode == START:
-        _start(config, floats, ints, road, i, model, p)
+        _start(config, floats, ints, road, i, outputs, zeros, model, p)
         return
     if mode == SKIP:
         return
@@ -210,39 +217,46 @@ def step_env(i, config, floats, ints, road):
     if k >= ints[i, I_N_STEPS]:  # past the end of the episode (and of its road): do nothing
         ints[i, I_FAILURE], ints[i, I_TRUNCATED] = PAST_END, 1
         return
+    n_full = len(zeros)
     semi, delay, pps = config[C_SEMI] > 0.0, int(config[C_DELAY]), int(config[C_PPS])
     action, force_limit = floats[i, int(config[C_ACTION])], config[C_FORCE_LIMIT]
     if delay:  # the buffer follows the full state, oldest action first
-        command = floats[i, N_FULL] * force_limit
+        command = floats[i, n_full] * force_limit
         for j in range(delay - 1):
-            floats[i, N_FULL + j] = floats[i, N_FULL + 1 + j]
-        floats[i, N_FULL + delay - 1] = action
+            floats[i, n_full + j] = floats[i, n_full + 1 + j]
+        floats[i, n_full + delay - 1] = action
     else:
         command = action * force_limit
     tau, h, substeps = config[C_TAU], config[C_H], int(config[C_SUBSTEPS])
-    x = rk4(model, p, semi, tau, h, substeps, load_state(floats, i), command, road, i, k * pps)
+    x = load_state(floats, i, zeros)
+    x = rk4(derivative, model, p, semi, tau, h, substeps, x, command, road, i, k * pps)
     ints[i, I_STEP] = k + 1
     ints[i, I_TRUNCATED] = 1 if k + 1 >= ints[i, I_N_STEPS] else 0
     finite = True
     for value in x:
         finite = finite and math.isfinite(value)
-    q = x[:N_STATE]
-    if not (finite and valid(model, p, q)):
+    if not (finite and valid(model, p, x)):
         ints[i, I_FAILURE] = F_STATE
         return
     grid = (k + 1) * pps
     info = int(config[C_INFO])
     out = info + INFO_OFFSET
     z, zd = road[i, 0, grid], road[i, 1, grid]
-    outputs(model, p, q, x[I_FORCE], semi, z, zd, floats, i, out)
+    outputs(model, p, x, x[-1], semi, z, zd, floats, i, out)
     floats[i, info + INFO_ROAD] = z
     ints[i, I_FAILURE] = _failure(config, floats, i, out, p[P_TRAVEL_LIMIT])
     if ints[i, I_FAILURE]:
         return
-    for j in range(N_FULL):
+    for j in range(n_full):
         floats[i, j] = x[j]
     _reward(config, p, action, floats, i)
-    _observe(config, floats, i, road, grid)
+    _observe(config, floats, i, road, grid, n_full)
+
+
+@jit
+def step_env(i, config, floats, ints, road):
+    """:func:`step_env_of` of the shipped models (selected by ``config``'s ``model`` entry)."""
+    step_env_of(i, config, floats, ints, road, derivative, outputs, valid, FULL_ZEROS)
 
 
 @jit
@@ -257,3 +271,15 @@ def step_parallel(config, floats, ints, road):
     """:func:`step_env` for every env of the batch, on all threads (arguments: module docs)."""
     for i in numba.prange(floats.shape[0]):
         step_env(i, config, floats, ints, road)
+
+
+def kernels_for(model):
+    """A model's compiled ``(step_serial, step_parallel)`` (arguments: module docs).
+
+    The shipped models share this module's (``config``'s ``model`` entry, their ``MODEL_ID``,
+    selects one); a model with ``KERNELS`` (``models.contract``) has its own there.
+    """
+    module = model_kernel.kernel_module(model)
+    if module is None:
+        return step_serial, step_parallel
+    return module.step_serial, module.step_parallel

@@ -7,10 +7,26 @@ models against the protocol wherever they are assigned to it).
 
 State. ``STATE_NAMES`` (``N_STATE`` entries): the generalised positions first, then their rates
 in the same order, all zero at the static equilibrium on a flat road; the simulator appends the
-actuator force (``sim_kernel.FULL_STATE``). The compiled kernels take the width from the model
-kernels' ``STATE`` tuples (``model_kernel.N_STATE``); today the two models share one compiled
-dispatch (by ``MODEL_ID``), so both have four states, a model of another width needs its own
-compiled entry points (see the note at the end).
+actuator force (a full state of ``sim_kernel.full_width(model) = N_STATE + 1`` floats). The
+integrator (``sim_kernel``) and the env step kernel (``envs.step_kernel``) take the width, and
+the physics, from the model: their bodies are generic over the model's compiled functions.
+
+Kernels. A model's compiled side is three scalar functions of one signature each over the state
+as a tuple, ``derivative``, ``outputs`` and ``valid`` (``model_kernel``'s module docs), and the
+cached entry points that call the generic bodies with them (numba caches a kernel only when its
+argument types are stable across processes, which a jitted function passed as an argument is
+not; an entry point taking arrays only, which calls a generic, inlined body with the model's
+functions, is): ``evaluate_loop`` (``model_kernel.evaluate_body``, the numpy API's loop),
+``derivative_rows`` and ``step_rows`` (``sim_kernel.derivative_body``, ``step_body``),
+``step_serial`` and ``step_parallel`` (``step_kernel.step_env_of``), with the signatures of the
+shipped ones, each a call of one line. The two shipped models share one set (``model_kernel``'s
+dispatch by ``MODEL_ID``, so both have four states; their entry points are those of
+``model_kernel``, ``sim_kernel`` and ``step_kernel``, found when the model has no ``KERNELS``).
+A new model names the module of its entry points in ``KERNELS`` (a dotted module name, imported
+when first asked for: ``step_kernel.kernels_for``, ``sim_kernel.row_kernels``,
+``model_kernel.kernel_module``), sets ``MODEL_ID`` to the variant its kernels are compiled for (0
+for one) and, outside the package, guards its cache with ``kernel_support.guard_cache``. The
+test-only seat car ``tests/models/_wide_model.py`` (six states) is the worked example.
 
 Outputs. Every model writes the whole output row ``kernel_support.OUTPUTS`` (zeros where an
 output does not apply, e.g. camber on the quarter car); ``OUTPUT_NAMES`` =
@@ -28,13 +44,6 @@ the kernels becomes a tuple, the full state appends one force per actuator (and 
 each), the action space, the delay buffer and the ``effort`` reward term become per actuator
 (``action_space`` of shape (N_ACTUATORS,)), and :class:`.envs.linear_model.LinearModel`'s ``b``,
 ``bd`` and ``R`` widen to match; nothing of that is written yet.
-
-Note (a model of another state width). numba caches a kernel only when its argument types are
-stable across processes, which a jitted function passed as an argument is not; a kernel that
-calls a generic, inlined body with a model's jitted functions as arguments from a cached entry
-point taking arrays only is (checked with numba 0.68). The generic integrator and step body
-would take the model's ``evaluate`` functions so, and each model would own one cached entry
-point; that is the next step, not taken yet.
 """
 
 from __future__ import annotations
@@ -76,7 +85,8 @@ class SuspensionModel(Protocol):
     Attributes
     ----------
     MODEL_ID : int
-        Selects the model in the compiled kernels (``model_kernel.QUARTER_CAR``, ...).
+        Selects the model among the variants its compiled kernels hold
+        (``model_kernel.QUARTER_CAR``, ``model_kernel.MCPHERSON``; 0 for a model of its own).
     STATE_NAMES : tuple of str
         The state, positions then rates (``N_STATE`` entries).
     N_STATE : int

@@ -6,7 +6,8 @@ compiling it, and ``error_model="numpy"``, so a division by zero gives inf/nan a
 lives in a file whose name contains ``kernel``. numba invalidates a cached function only when
 *its own* file changes, not when a function it calls (and inlined) changes in another file; so
 at import :func:`guard_cache` hashes every kernel file and, when any of them changed since the
-caches were written, touches them all, which invalidates every cached kernel at once. The
+caches were written, touches them all, which invalidates every cached kernel at once (a model's
+kernel module outside the package calls it for its own file). The
 kernels also compile in constants from :data:`KERNEL_INPUTS` (the reward's term table), which
 are hashed with them.
 
@@ -160,22 +161,27 @@ def semi_active_rows(force_n, strut_rate_mps, out):
         out[i] = semi_active_force(force_n[i], strut_rate_mps[i])
 
 
-def guard_cache() -> bool:
-    """Touch every kernel file if any changed since the last import; True if it did.
+def guard_cache(files: tuple[pathlib.Path, ...] = KERNEL_FILES, stamp_path=_STAMP) -> bool:
+    """Touch the kernel ``files`` if they or the package's kernels changed since the last call;
+    True if it did.
 
-    Best effort: on a read-only installation nothing is written and nothing can change.
+    The package calls it at import for its own kernels. A model's kernel module outside the
+    package (one whose cached entry points inline the package's generic bodies) calls it with
+    its own file and a stamp file of its own, so that a change to the package's kernels
+    recompiles it too. Best effort: on a read-only installation nothing is written and nothing
+    can change.
     """
     digest = hashlib.sha1()
-    for path in KERNEL_FILES + KERNEL_INPUTS:
+    for path in dict.fromkeys(KERNEL_FILES + KERNEL_INPUTS + tuple(files)):
         digest.update(path.name.encode() + path.read_bytes())
     stamp = digest.hexdigest()
     try:
-        if _STAMP.exists() and _STAMP.read_text() == stamp:
+        if stamp_path.exists() and stamp_path.read_text() == stamp:
             return False
-        for path in KERNEL_FILES:
+        for path in files:
             os.utime(path)
-        _STAMP.parent.mkdir(exist_ok=True)
-        _STAMP.write_text(stamp)
+        stamp_path.parent.mkdir(exist_ok=True)
+        stamp_path.write_text(stamp)
     except OSError:
         return False
     return True

@@ -1,4 +1,5 @@
-"""Both models satisfy the written model contract (``models.contract``)."""
+"""The models satisfy the written model contract (``models.contract``): both shipped ones and
+the test-only seat car of another state width (``tests.models._wide_model``)."""
 
 import ast
 import pathlib
@@ -7,9 +8,12 @@ import numpy as np
 import pytest
 
 from macpherson_gym import sim_kernel
+from macpherson_gym.envs import step_kernel
 from macpherson_gym.models import contract, kernel_support, mcpherson, model_kernel, quarter_car
+from tests.models import _wide_model
 
-MODELS = [quarter_car, mcpherson]
+MODELS = [quarter_car, mcpherson, _wide_model]
+SHIPPED = MODELS[:2]
 
 
 @pytest.mark.parametrize("model", MODELS, ids=lambda m: m.__name__)
@@ -22,8 +26,8 @@ def test_the_model_exports_and_has_the_contract(model):
 @pytest.mark.parametrize("model", MODELS, ids=lambda m: m.__name__)
 def test_widths_follow_the_state_names(model):
     n, params = model.N_STATE, model.preset(next(iter(model.PRESETS)))
-    assert n == len(model.STATE_NAMES) == model_kernel.N_STATE
-    assert sim_kernel.N_FULL == n + model.N_ACTUATORS == n + contract.N_ACTUATORS
+    assert n == len(model.STATE_NAMES)
+    assert sim_kernel.full_width(model) == n + model.N_ACTUATORS == n + contract.N_ACTUATORS
     assert model.VERTICAL_SHIFT.shape == (n // 2,)
     a, b, e, c, d = model.linearize(params)
     assert a.shape == (n, n) and b.shape == (n, model.N_ACTUATORS) and e.shape == (n, 2)
@@ -39,12 +43,21 @@ def test_widths_follow_the_state_names(model):
 def test_every_output_of_the_row_is_written(model):
     params = model.preset(next(iter(model.PRESETS)))
     packed, state = params.packed[None, :], np.full((1, model.N_STATE), 0.01)
-    out = np.full((1, model_kernel.ROW_WIDTH), np.nan)  # what a model leaves out stays NaN
+    n = model.N_STATE + len(kernel_support.OUTPUTS) + 1
+    out = np.full((1, n), np.nan)  # what a model leaves out stays NaN
     one = np.ones(1)
-    model_kernel._evaluate_loop(
-        model.MODEL_ID, packed, state, 100 * one, 0.02 * one, one, False, out
-    )
+    loop = getattr(model_kernel.kernel_module(model), "evaluate_loop", model_kernel._evaluate_loop)
+    loop(model.MODEL_ID, packed, state, 100 * one, 0.02 * one, one, False, out)
     assert np.all(np.isfinite(out))
+    rows = model_kernel.evaluate_model_rows(model, params.packed, state[0], 100.0, 0.02, 1.0)
+    np.testing.assert_array_equal(rows, out[0])
+
+
+@pytest.mark.parametrize("model", SHIPPED, ids=lambda m: m.__name__)
+def test_the_shipped_models_share_the_dispatch_kernels(model):
+    assert sim_kernel.full_width(model) == sim_kernel.N_FULL == model_kernel.N_STATE + 1
+    assert step_kernel.kernels_for(model) == (step_kernel.step_serial, step_kernel.step_parallel)
+    assert sim_kernel.row_kernels(model) == (sim_kernel.derivative_rows, sim_kernel.step_rows)
 
 
 def test_no_model_takes_shared_constants_from_another_model():

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validation import check_choice, check_range
-from .road_shapes import Bump, Concrete, Pothole, Road, Sum
+from .road_events import EVENT_KINDS, draw_event
+from .road_shapes import Bump, Concrete, Road, Sum
 
 __all__ = [
     "ISO8608",
@@ -135,14 +136,15 @@ class ISO8608(Concrete):
 
 @dataclass(frozen=True)
 class Mix:
-    """The training distribution: a random ISO 8608 road, sometimes with one bump or pothole.
+    """The training distribution: a random ISO 8608 road, sometimes with one discrete event.
 
     Per episode (:meth:`sample`): a class drawn uniformly from ``classes``; with probability
-    ``event_probability`` one event, a bump or a pothole (equally likely), of height/depth
-    uniform in ``event_height_m`` and length uniform in ``event_length_m``, starting at a uniform
-    place on the road (between 1 m and the end of the road minus the event length). Draw order:
-    class, event yes/no, kind, height, length, start; the ISO phases follow when the drawn road
-    is realised.
+    ``event_probability`` one event of a kind drawn uniformly from ``event_kinds`` (v0: a bump
+    or a pothole; the kinds and their ranges: :mod:`macpherson_gym.road_events`), bumps and
+    potholes of height/depth uniform in ``event_height_m`` and length uniform in
+    ``event_length_m``, starting at a uniform place on the road (between 1 m and the end of the
+    road minus the event length). Draw order: class, event yes/no, kind, size, length, start;
+    the ISO phases follow when the drawn road is realised.
     """
 
     classes: tuple[str, ...] = ("A", "B", "C")
@@ -151,11 +153,16 @@ class Mix:
     event_length_m: tuple[float, float] = (0.5, 2.0)  # [m]
     length_m: float = np.inf
     fft_size: str = "even"  # of the ISO 8608 roads it draws (ISO8608.fft_size)
+    event_kinds: tuple[str, ...] = ("bump", "pothole")  # equally likely (road_events)
 
     def __post_init__(self) -> None:
         check_choice("fft_size", self.fft_size, FFT_SIZES)
-        for name in ("classes", "event_height_m", "event_length_m"):  # lists would not hash
-            object.__setattr__(self, name, tuple(getattr(self, name)))
+        for name in ("classes", "event_height_m", "event_length_m", "event_kinds"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))  # lists would not hash
+        if not self.event_kinds or len(set(self.event_kinds)) != len(self.event_kinds):
+            raise ValueError(f"event_kinds must name distinct kinds, got {self.event_kinds!r}")
+        for kind in self.event_kinds:
+            check_choice("event_kinds", kind, EVENT_KINDS)
         if not self.classes:
             raise ValueError("classes must name at least one ISO 8608 class")
         for c in self.classes:
@@ -178,12 +185,9 @@ class Mix:
         road_class = self.classes[int(rng.integers(len(self.classes)))]
         parts: list[Road] = [ISO8608(road_class, fft_size=self.fft_size)]
         if rng.uniform() < self.event_probability:
-            is_bump = rng.uniform() < 0.5
-            height = float(rng.uniform(*self.event_height_m))
-            length = float(rng.uniform(*self.event_length_m))
-            start = float(rng.uniform(1.0, max(1.0, road_length_m - length)))
-            event = Bump(height, length, start) if is_bump else Pothole(height, length, start)
-            parts.append(event)
+            kind = self.event_kinds[int(rng.uniform() * len(self.event_kinds))]
+            heights, lengths = self.event_height_m, self.event_length_m
+            parts.append(draw_event(rng, kind, heights, lengths, road_length_m))
         return Sum(tuple(parts))
 
     def realize(self, x_m, speed_mps, rng, resolution_s):

@@ -35,7 +35,7 @@ __all__ = ["ROAD_TYPES", "road_from_spec", "road_to_spec"]
 
 #: Road classes a spec may name.
 ROAD_TYPES = (
-    "ISO8608", "Bump", "Pothole", "Step", "Sine", "Chirp", "Profile", "Flat", "Mix", "Sum"
+    "ISO8608", "Bump", "Pothole", "Step", "Hump", "Sine", "Chirp", "Profile", "Flat", "Mix", "Sum"
 )  # fmt: skip
 
 

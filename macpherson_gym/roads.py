@@ -11,10 +11,10 @@ the road height at speed ``v`` is ``v * slope``.
 Two resolution rules keep the input within what the fixed-step integrator resolves:
 
 * ``ISO8608`` is band-limited to ``min(n_max, max_frequency_hz / speed)`` cycles/m.
-* Discrete events (bump, pothole, step) never change faster than ``resolution_s``: a ramp or
-  bump shorter than ``resolution_s * speed`` is stretched to that length (see the env docs for
-  the value; at the default integrator it is 5 ms, so 0.15 m at 30 m/s). A real tyre envelops
-  steps over its contact patch (~0.1-0.2 m) anyway.
+* Discrete events (bump, pothole, step; the hump is long) never change faster than
+  ``resolution_s``: a ramp or bump shorter than ``resolution_s * speed`` is stretched to that
+  length (see the env docs for the value; at the default integrator it is 5 ms, so 0.15 m at
+  30 m/s). A real tyre envelops steps over its contact patch (~0.1-0.2 m) anyway.
 
 Every random draw comes from the generator passed to :meth:`Road.sample` and
 :meth:`Road.realize` (the env's ``np_random``).
@@ -31,6 +31,7 @@ Examples
 
 from __future__ import annotations
 
+from .road_events import Hump
 from .road_random import (
     ISO8608,
     ISO8608_GD_N0,
@@ -51,6 +52,7 @@ __all__ = [
     "Bump",
     "Pothole",
     "Step",
+    "Hump",
     "Sine",
     "Chirp",
     "Profile",

@@ -30,7 +30,7 @@ Examples
 ...         break
 >>> round(-total / 1000, 6)  # the passive car's own cost ratio
 1.0
-"""
+"""  # noqa: E501
 
 from __future__ import annotations
 

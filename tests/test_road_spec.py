@@ -33,6 +33,7 @@ EVERY_ROAD = {
     "Bump": roads.Bump(0.07, 0.4, 12.5),
     "Pothole": roads.Pothole(depth=0.03),
     "Step": roads.Step(-0.04, 2.0, 0.2),
+    "Hump": roads.Hump(0.09, 3.2, 7.0),
     "Sine": roads.Sine(0.02, 3.5),
     "Chirp": roads.Chirp(0.01, 1.0, 15.0, 4.0),
     "Profile": roads.Profile(np.array([-1.0, 0.0, 2.5]), np.array([0.0, 0.1 / 3, -0.0])),

@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 
 from ._signals import Metric, as_metric, as_signal
 from ._validation import check_range
+from .iri import iri, iri_segments
 from .response import TAIL_FRACTION, Peak, peak, settling_time
 from .wk_filter import (
     COMFORT_BANDS,
@@ -52,8 +53,11 @@ __all__ = [
     "comfort_band",
     "COMFORT_BANDS",
     "summarize",
+    "iri",
+    "iri_segments",
     "TAIL_FRACTION",
 ]
+
 
 def _check_dt(dt: float) -> None:
     check_range("dt", dt, 0.0, low_open=True)

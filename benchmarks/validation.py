@@ -13,6 +13,11 @@
 5. frequency responses of the linearised models with fixed feedback gains, and the invariant
    points with and without tyre damping;
 6. nonlinear against linearised response for growing bump heights.
+
+Only the full run writes ``results/validation/`` (the committed results); ``--quick`` writes
+``runs/validation-quick/`` (git-ignored) unless ``--out`` says otherwise, and refuses an
+``--out`` inside ``results/``. The CSV files hold the digits the runs' accuracy supports
+(:mod:`benchmarks.validation_digits`), so a rerun rewrites them byte for byte.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from . import validation_cases as vc
 from . import validation_mujoco as vm
 from . import validation_plots as plots
 from .tables import markdown, save_csv
+from .validation_digits import rounded_rows
 from .validation_sections import (
     equivalent_section,
     frequency_section,
@@ -37,6 +43,9 @@ from .validation_sections import (
 
 __all__ = ["main", "kinematics_section", "dynamics_section"]
 
+OUT = pathlib.Path("results/validation")  # the full run only
+QUICK_OUT = pathlib.Path("runs/validation-quick")  # --quick (runs/ is git-ignored)
+REPO = pathlib.Path(__file__).resolve().parents[1]
 TRAVEL_M = np.linspace(-0.1, 0.1, 41)  # [m] kinematic sweep
 KINEMATIC_KEYS = {
     "camber_deg": ("deg", 1.0),
@@ -105,6 +114,9 @@ EVENT_COLUMNS = [
 ]
 
 
+LOAD_EXTREMES = ("ours_max", "ours_min", "mujoco_max", "mujoco_min")
+
+
 def dynamics_section(
     params: mcpherson.McPhersonParams, out: pathlib.Path, cases: tuple[vc.Case, ...] = vc.CASES
 ) -> str:
@@ -117,8 +129,9 @@ def dynamics_section(
         loads += vc.load_rows(runs, case)
     for r in rows:
         r["band_range"] = f"{r['settling_2.2pct_s']:.2f}-{r['settling_1.8pct_s']:.2f}"
-    save_csv(out / "events.csv", rows)
-    save_csv(out / "loads.csv", loads)
+    save_csv(out / "events.csv", rounded_rows(rows, vc.DIFF_KEYS))
+    load_size = {"max_abs_diff": lambda r: max(abs(r[k]) for k in LOAD_EXTREMES)}
+    save_csv(out / "loads.csv", rounded_rows(loads, ("max_abs_diff_pct_of_range",), load_size))
     plots.events_figure(all_runs, cases, out / "events.png")
     plots.loads_figure(all_runs[cases[-1].name], cases[-1].name, out / "loads.png")
     viol = max(np.max(np.abs(r["mujoco"]["constraint_violation_m"])) for r in all_runs.values())
@@ -167,11 +180,28 @@ def dynamics_section(
     return "\n".join(text)
 
 
+def _inside_results(path: pathlib.Path) -> bool:
+    """Whether ``path`` is in ``results/`` (of the working directory or of the repository)."""
+    path = path.resolve()
+    roots = {(base / "results").resolve() for base in (pathlib.Path.cwd(), REPO)}
+    return any(path == root or root in path.parents for root in roots)
+
+
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results/validation"))
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        epilog=f"The full run writes {OUT}/ (the committed results); --quick writes "
+        f"{QUICK_OUT}/ and may not write inside results/.",
+    )
+    parser.add_argument(
+        "--out", type=pathlib.Path, help=f"output directory (default {OUT}; --quick: {QUICK_OUT})"
+    )
     parser.add_argument("--quick", action="store_true", help="two cases, fewer bump heights")
     args = parser.parse_args(argv)
+    if args.out is None:
+        args.out = QUICK_OUT if args.quick else OUT
+    elif args.quick and _inside_results(args.out):
+        parser.error(f"--out {args.out}: --quick may not write inside results/")
     args.out.mkdir(parents=True, exist_ok=True)
     params = mcpherson.preset("hurel2013")
     cases = vc.CASES[1:2] + vc.CASES[4:] if args.quick else vc.CASES

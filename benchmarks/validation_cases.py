@@ -34,6 +34,7 @@ __all__ = [
     "event_metrics",
     "differences",
     "compare",
+    "DIFF_KEYS",
     "load_rows",
 ]
 
@@ -43,6 +44,7 @@ BAND = 0.02  # [-] settling band, fraction of the largest deviation
 BAND_SPREAD = (0.018, 0.022)  # [-] bands that show how sensitive a settling time is
 SIGNALS = {"body_disp_m": 1e3, "body_acc_mps2": 1.0}  # signal -> display scale (mm, m/s^2)
 MODELS = ("ours", "mujoco", "quarter_car")
+DIFF_KEYS = ("peak_diff_pct", "settling_diff_pct", "rms_diff_pct")  # compare()'s [%] of ours
 
 
 @dataclass(frozen=True)

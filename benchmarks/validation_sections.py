@@ -14,6 +14,7 @@ from . import validation_mujoco as vm
 from . import validation_plots as plots
 from .runs import run_env
 from .tables import markdown, save_csv
+from .validation_digits import rounded_rows
 
 __all__ = ["settings_section", "equivalent_section", "frequency_section", "linearity_section"]
 
@@ -56,7 +57,9 @@ def settings_section(params: mcpherson.McPhersonParams, out: pathlib.Path, case:
     )
     rows += _coarse_rows(ref, coarse, case)
     rows = [r for r in rows if r["model"] != "ours"]
-    save_csv(out / "solver_settings.csv", rows)
+    arm_size = float(np.max(np.abs(ref["arm_force_n"])))  # [N] size of the arm forces compared
+    sizes = {"arm_diff_n": arm_size}
+    save_csv(out / "solver_settings.csv", rounded_rows(rows, vc.DIFF_KEYS, sizes))
     columns = [
         ("variant", "model", ""),
         ("signal", "signal", ""),

@@ -10,8 +10,10 @@ import numpy as np
 
 from benchmarks.compare_plots import bump_figure, pareto_figure
 from benchmarks.compare_targets import targets_table
+from benchmarks.road_iri import add_road_iri
 from benchmarks.tables import save_csv
 from macpherson_gym.evaluation import SUITE_VERSION
+from macpherson_gym.iri import iri_band
 from macpherson_gym.scoring import iso_mean, suite_summary
 
 KEYS = ("cost", "acc_wk_rms", "acc_rms", "vdv", "tyre_load_ratio_rms", "travel_rms_m",
@@ -50,9 +52,25 @@ def summary_table(env_id: str, results: dict[str, list], rows: list[dict]) -> li
     return lines
 
 
+def road_table(rows: list[dict]) -> list[str]:
+    """Markdown table of the IRI of every scenario's road, with its agency band."""
+    lines = ["Roads (IRI of the episodes' roads [m/km], mean ± 95 % CI over road seeds; "
+             "band by 23 CFR 490.313: good < 1.50, fair 1.50-2.68, poor > 2.68 m/km):", "",
+             "| scenario | road IRI [m/km] | band |", "|---|---|---|"]  # fmt: skip
+    done = set()
+    for r in rows:
+        if "road_iri" in r and r["scenario"] not in done:
+            done.add(r["scenario"])
+            lines.append(f"| {r['scenario']} | {r['road_iri']:.2f} ± {r['road_iri_ci']:.2f} | "
+                         f"{iri_band(r['road_iri'])} |")  # fmt: skip
+    return lines
+
+
 def scenario_table(rows: list[dict], scenario: str) -> list[str]:
     """Markdown table of one scenario with 95 % intervals."""
-    lines = [f"Scenario {scenario} (mean ± 95 % CI over road seeds):", "",
+    road = next((r for r in rows if r["scenario"] == scenario and "road_iri" in r), None)
+    iri_txt = f"road IRI {road['road_iri']:.2f} m/km; " if road else ""
+    lines = [f"Scenario {scenario} ({iri_txt}mean ± 95 % CI over road seeds):", "",
              "| controller | cost | cost / passive | score | Wk acc [m/s^2] | tyre-load ratio "
              "| travel RMS [mm] |", "|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in rows:
@@ -93,11 +111,13 @@ def write_report(results: dict[str, dict[str, list]], args: argparse.Namespace) 
     summaries = {}
     for env_id, res in results.items():
         rows = suite_summary(res, _keys(next(iter(res.values()))))
+        add_road_iri(rows, env_id, res.get("passive", next(iter(res.values()))))
         summaries[env_id] = rows
         all_rows += [{"env": env_id, **r} for r in rows]
         text += summary_table(env_id, res, rows) + [""]
         iso = "ISO-C@20" if any(r["scenario"] == "ISO-C@20" for r in rows) else rows[0]["scenario"]
         text += scenario_table(rows, iso) + [""]
+        text += road_table(rows) + [""]
         targets = targets_table(env_id, res)
         text += targets + [""] if targets else []
     write_csv(out / "scenarios.csv", all_rows)

@@ -46,6 +46,8 @@ __all__ = [
     "golden_car",
     "iri",
     "iri_segments",
+    "IRI_BANDS_FHWA",
+    "iri_band",
     "rectified_slope",
     "transition",
 ]
@@ -55,6 +57,10 @@ GOLDEN_CAR = {"k1": 653.0, "k2": 63.3, "c": 6.0, "mu": 0.15}
 IRI_SPEED_MPS = 80.0 / 3.6  # [m/s] 80 km/h
 IRI_BASE_M = 0.25  # [m] base length of the moving average
 IRI_INIT_M = 11.0  # [m] length whose mean slope sets the initial state
+_IN_PER_MI = 0.0254 / 1.609344  # [m/km] per in/mi
+#: US federal pavement condition by IRI (23 CFR 490.313(b)(1)): good below 95 in/mi
+#: (1.50 m/km), fair 95 to 170 in/mi (2.68 m/km), poor above; upper limits [m/km]
+IRI_BANDS_FHWA = {"good": 95 * _IN_PER_MI, "fair": 170 * _IN_PER_MI, "poor": np.inf}
 
 
 def golden_car() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -141,6 +147,15 @@ def iri(elevation_m: ArrayLike, spacing_m: float) -> Metric:
         IRI [m/km]: the mean rectified slope over the whole profile, times 1000.
     """
     return as_metric(1e3 * np.mean(rectified_slope(elevation_m, spacing_m), axis=-1))
+
+
+def iri_band(iri_m_per_km: float) -> str:
+    """The condition band (good / fair / poor, :data:`IRI_BANDS_FHWA`) of an IRI [m/km].
+
+    >>> iri_band(1.2), iri_band(2.0), iri_band(8.7)
+    ('good', 'fair', 'poor')
+    """
+    return next(band for band, top in IRI_BANDS_FHWA.items() if iri_m_per_km < top)
 
 
 def iri_segments(elevation_m: ArrayLike, spacing_m: float, segment_m: float = 100.0) -> np.ndarray:

@@ -2,9 +2,19 @@
 
 One call advances every env of a batch by one control period, or, as its ``mode`` says, starts
 its episode (the state is set to the equilibrium and the first observation computed) or leaves
-it alone. The single env calls :func:`step_serial` with a batch of one, the vector env calls
-:func:`step_parallel` (the same body, :func:`step_env`, in a ``prange`` loop), so both run the
-same machine code on the same numbers.
+it alone. The single env calls the serial entry point with a batch of one, the vector env the
+parallel one (the same body in a ``prange`` loop), so both run the same machine code on the same
+numbers.
+
+The body, :func:`step_env_of`, is generic over the model: it takes the model's compiled
+``derivative``, ``outputs`` and ``valid`` (``model_kernel``'s module docs) and a zero tuple of
+its full-state width, so a model of any width runs through it unedited. It is inlined into each
+model's cached entry points, which take the four arrays only: :func:`step_serial` and
+:func:`step_parallel` here serve the two shipped models (``config``'s ``model`` entry, their
+``MODEL_ID``, selects one); a model of its own has its pair in its ``KERNELS`` module.
+:func:`kernels_for` returns a model's pair. The column offsets in ``floats`` below come from the
+``col_*`` entries of ``config``, the full state's width from the model
+(``sim_kernel.full_width``).
 
 Four arguments (few, because numba's dispatch costs ~0.2 us per argument, which the single env
 pays every step); row ``i`` is env ``i``:
@@ -14,8 +24,8 @@ array          shape          content
 =============  =============  ================================================================
 ``config``     (C,)           settings shared by the batch (:data:`CONFIG`), then each
                               observation channel's scale, then its output-row index
-``floats``     (N, F)         columns (offsets in ``config``): the full state
-                              (``sim_kernel.FULL_STATE``: model state and actuator force) and
+``floats``     (N, F)         columns (offsets in ``config``): the full state (the model
+                              state and the actuator force, ``full_width`` columns) and
                               the delay buffer (D actions, oldest first); packed model
                               parameters; the clipped action; the observation before sensor
                               noise (kept on a failure); ``info`` (:data:`INFO`): reward, the

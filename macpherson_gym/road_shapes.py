@@ -11,7 +11,8 @@ from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
-from ._validation import check_range
+from . import road_resample as resample
+from ._validation import check_choice, check_range
 
 __all__ = ["Road", "Bump", "Pothole", "Step", "Sine", "Chirp", "Profile", "Flat", "Sum"]
 
@@ -170,13 +171,33 @@ class Chirp(Concrete):
 class Profile(Concrete):
     """Measured or user-made profile: heights ``z`` [m] at increasing distances ``x`` [m].
 
-    Linear between samples (the slope is that of the segment, so height and rate agree); the
-    road ends at ``x[-1]`` and an env truncates its episode there. The arrays are read-only
-    float copies; two profiles are equal (and hash alike) when their ``x`` and ``z`` are.
+    By default linear between samples (the slope is that of the segment, so height and rate
+    agree); the road ends at ``x[-1]`` and an env truncates its episode there. The arrays are
+    read-only float copies; two profiles are equal when every field is, and hash by ``x``, ``z``.
+
+    A profile read from a file (:meth:`from_file`, or the spec ``{"type": "Profile", "path":
+    ...}``; see :mod:`macpherson_gym.profile_files`) holds the data it read (grade removed, on
+    a uniform grid), the file's absolute ``path`` and ``sha256`` (provenance: the file is never
+    read again), and by default ``end="error"`` and ``max_frequency_hz=50``.
+
+    ``end``: ``"truncate"`` (the episode ends with the road), ``"error"`` (a `ValueError` at
+    reset when the episode needs more road than the profile has) or ``"loop"`` (the profile
+    repeats, its seam cross-faded over 5 m, see :func:`~macpherson_gym.road_resample.seamed`).
+    A finite ``max_frequency_hz`` [Hz] resamples band-limited: the profile is low-passed to
+    ``max_frequency_hz / speed`` cycles/m (as :class:`~macpherson_gym.roads.ISO8608`) and
+    interpolated by cubic Hermite polynomials with its spectral slope
+    (:func:`~macpherson_gym.road_resample.bandlimited`); it needs uniform ``x`` (else the
+    profile is first put on a uniform grid at the median spacing, linearly).
     """
 
     x: np.ndarray  # [m] strictly increasing, starting at or below 0
     z: np.ndarray  # [m]
+    end: str = "truncate"  # "truncate", "error" or "loop"
+    max_frequency_hz: float = np.inf  # [Hz] band limit at the speed; inf: linear, no limit
+    path: str = ""  # absolute path of the file the data came from ("" for user data)
+    sha256: str = ""  # hex SHA-256 of that file's bytes
+    lateral_offset_m: float = 0.0  # [m] lateral position of a CRG track (provenance)
+    highpass_n: float = 0.0  # [cycles/m] grade high-pass applied when read (0: none)
     length_m: float = field(init=False)
 
     def __post_init__(self) -> None:
@@ -190,20 +211,56 @@ class Profile(Concrete):
             raise ValueError("x must be strictly increasing")
         if x[0] > 0.0:
             raise ValueError(f"x must start at or before 0 m, got x[0] = {x[0]}")
+        check_choice("end", self.end, ("truncate", "error", "loop"))
+        if self.max_frequency_hz != np.inf:  # inf: no band limit
+            check_range("max_frequency_hz", self.max_frequency_hz, 0.0, low_open=True)
+        check_range("highpass_n", self.highpass_n, 0.0)
         x.flags.writeable = z.flags.writeable = False  # the hash must not change
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "z", z)
-        object.__setattr__(self, "length_m", float(x[-1]))
+        object.__setattr__(self, "length_m", float(x[-1]) if self.end == "truncate" else np.inf)
+
+    @classmethod
+    def from_file(cls, path: str, **options: Any) -> Profile:
+        """The profile of a CSV or OpenCRG file: see
+        :func:`~macpherson_gym.profile_files.read_profile`."""
+        from .profile_files import read_profile
+
+        return read_profile(path, **options)
+
+    def _meta(self) -> tuple:
+        return tuple(getattr(self, f) for f in ("end", "max_frequency_hz", "path", "sha256",
+                                                  "lateral_offset_m", "highpass_n"))  # fmt: skip
 
     def __eq__(self, other: Any) -> bool:
         if not isinstance(other, Profile):
             return NotImplemented
-        return np.array_equal(self.x, other.x) and np.array_equal(self.z, other.z)
+        same = np.array_equal(self.x, other.x) and np.array_equal(self.z, other.z)
+        return same and self._meta() == other._meta()
 
     def __hash__(self) -> int:
         return hash((tuple(self.x.tolist()), tuple(self.z.tolist())))  # -0.0 hashes as 0.0
 
+    def sample(self, rng: np.random.Generator, road_length_m: float) -> Profile:
+        """This profile (``rng`` unused); with ``end="error"`` a `ValueError` if the episode
+        needs more than its ``x[-1]`` [m] of road."""
+        if self.end == "error" and road_length_m > self.x[-1]:
+            where = f" ({self.path})" if self.path else ""
+            raise ValueError(
+                f"road profile{where} is {self.x[-1]:.6g} m long, the episode needs "
+                f"{road_length_m:.6g} m at its speed: shorten duration_s, lower the speed or "
+                "give the profile end='loop' (or 'truncate')"
+            )
+        return self
+
     def realize(self, x_m, speed_mps, rng, resolution_s):
+        if self.end == "loop" or np.isfinite(self.max_frequency_hz):
+            z, dx = resample.uniform(self.x, self.z)
+            periodic = self.end == "loop"
+            if periodic:
+                z = resample.seamed(z, dx)
+            cutoff = self.max_frequency_hz / speed_mps  # inf: up to the data's Nyquist
+            return resample.bandlimited(z, dx, cutoff, x_m, float(self.x[0]), periodic)
         x_m = np.clip(x_m, self.x[0], self.x[-1])
         seg = np.clip(np.searchsorted(self.x, x_m, side="right") - 1, 0, self.x.size - 2)
         slope = (self.z[seg + 1] - self.z[seg]) / (self.x[seg + 1] - self.x[seg])

@@ -8,10 +8,19 @@ so a training distribution can be given on the command line
 (a :class:`~macpherson_gym.wrappers.RoadDistribution` ``env_wrapper`` entry).
 :func:`road_to_spec` is the inverse: the spec of a road, in strict JSON types.
 
+A measured profile is given by its file: ``{"type": "Profile", "path": "road.csv"}`` (CSV or
+OpenCRG, with the reading options of :func:`~macpherson_gym.profile_files.read_profile`:
+``lateral_offset_m``, ``highpass_n``, ``end``, ``max_frequency_hz`` and ``sha256``, which
+makes a changed file an error). The file is read when the spec is turned into a road, and the
+road holds the data: its spec (:func:`road_to_spec`) carries ``x`` and ``z`` besides ``path``
+and ``sha256``, and a spec with ``x`` and ``z`` never reads the file, so a config round-trips
+exactly and a changed or deleted file cannot alter it silently. ``path`` and ``sha256`` then
+only say where the data came from.
+
 Examples
 --------
 >>> road_from_spec({"type": "Mix", "classes": ["A", "D"], "event_height_m": [0.02, 0.1]})
-Mix(classes=('A', 'D'), event_probability=0.3, event_height_m=(0.02, 0.1), event_length_m=(0.5, 2.0), length_m=inf, fft_size='even')
+Mix(classes=('A', 'D'), event_probability=0.3, event_height_m=(0.02, 0.1), event_length_m=(0.5, 2.0), length_m=inf, fft_size='even', event_kinds=('bump', 'pothole'))
 >>> road_from_spec({"type": "Sum", "parts": [{"type": "ISO8608", "road_class": "B"},
 ...                                          {"type": "Bump", "height": 0.05, "length": 1.0}]})
 ... # doctest: +ELLIPSIS
@@ -67,6 +76,8 @@ def road_from_spec(spec: Any, name: str = "road") -> roads.Road:
         raise ValueError(f"{name}['type'] must be one of {ROAD_TYPES}, got {kind!r}")
     cls = getattr(roads, kind)
     fields = [f.name for f in dataclasses.fields(cls) if f.init]
+    if kind == "Profile" and "path" in spec and "x" not in spec and "z" not in spec:
+        return _profile_from_file(spec, name, fields)
     kwargs = {}
     for key, value in spec.items():
         if key == "type":
@@ -84,6 +95,18 @@ def road_from_spec(spec: Any, name: str = "road") -> roads.Road:
         return cls(**kwargs)
     except TypeError as exc:  # a missing required field
         raise ValueError(f"{name}: {kind} {exc}") from exc
+
+
+def _profile_from_file(spec: Mapping[str, Any], name: str, fields: list[str]) -> roads.Road:
+    """The profile a ``{"type": "Profile", "path": ...}`` spec (no data) reads from its file."""
+    from . import profile_files  # reads files: kept out of the numpy-only road modules
+
+    allowed = ("type", "path", *profile_files.options_of(dict.fromkeys(fields)))
+    unknown = sorted(set(spec) - set(allowed))
+    if unknown:
+        raise ValueError(f"{name}: a Profile read from a file takes {list(allowed)}, got "
+                         f"{unknown} (x and z come from the file)")  # fmt: skip
+    return profile_files.read_profile(spec["path"], **profile_files.options_of(dict(spec)))
 
 
 def road_to_spec(road: roads.Road) -> dict[str, Any]:

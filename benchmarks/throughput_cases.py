@@ -21,7 +21,6 @@ import numpy as np
 import macpherson_gym  # noqa: F401  (registers the envs)
 from macpherson_gym.envs.checks import check_action
 from macpherson_gym.envs.episode import info_columns
-from macpherson_gym.envs.step_kernel import step_serial
 
 __all__ = [
     "best_time",
@@ -76,6 +75,7 @@ def step_breakdown(env_id: str, calls: int = 20_000) -> dict[str, float]:
     a = np.full(1, 0.3, np.float32)
     batch = core.batch
     counters, obs_row, info_row = batch.counters, batch.obs[0], batch.info[0]
+    serial = batch.kernels[0]
     keys = core.config.info_keys
     pick = operator.itemgetter(*info_columns(keys))
 
@@ -88,7 +88,7 @@ def step_breakdown(env_id: str, calls: int = 20_000) -> dict[str, float]:
         counters[0, 0] = 1
 
     def kernel() -> None:
-        step_serial(*batch.kernel_args)
+        serial(*batch.kernel_args)
         counters[0, 0] = 1
 
     out = {

@@ -106,7 +106,12 @@ class EpisodeBatch:
     def __init__(self, config: EnvConfig, n: int, road_dtype: str = "float64") -> None:
         check_choice("road_dtype", road_dtype, ROAD_DTYPES)
         self.config, self.n = config, n
-        n_state = sim_kernel.N_FULL + config.actuator.delay_steps  # full state, delay buffer
+        model = config.model_module
+        #: the model's full state (its states and the actuator force) and the delay buffer
+        self.n_full = sim_kernel.full_width(model)
+        n_state = self.n_full + config.actuator.delay_steps
+        #: the model's compiled ``(step_serial, step_parallel)`` (``step_kernel.kernels_for``)
+        self.kernels = step_kernel.kernels_for(model)
         n_params, n_obs = config.params.packed.shape[-1], len(config.observation_names)
         columns = {"params": n_state, "action": n_state + n_params}
         columns.update({"obs": columns["action"] + 1, "info": columns["action"] + 1 + n_obs})
@@ -198,11 +203,12 @@ class EpisodeBatch:
 
         A parallel call holds the process-wide kernel lock (see :data:`_kernel_lock`).
         """
+        serial, threaded = self.kernels
         if parallel:
             with _kernel_lock:
-                step_kernel.step_parallel(*self.kernel_args)
+                threaded(*self.kernel_args)
         else:
-            step_kernel.step_serial(*self.kernel_args)
+            serial(*self.kernel_args)
         self.mode[:] = step_kernel.STEP
 
     def failure_reason(self, i: int) -> str:

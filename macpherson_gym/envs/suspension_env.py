@@ -21,16 +21,15 @@ from .._validation import check_range, reject_unknown
 from ..actuator import ActuatorConfig
 from ..models.contract import SuspensionModel
 from ..models.kernel_support import OUTPUTS
-from ..models.model_kernel import ROW_OUTPUTS, evaluate_rows
+from ..models.model_kernel import evaluate_model_rows
 from ..rewards import TERMS, RewardWeights
 from ..roads import Road
 from ..sim import Integrator
-from ..sim_kernel import N_FULL
 from .checks import check_action
 from .config import RENDER_MODES, EnvConfig
 from .defaults import ENV_MODELS
 from .episode import EpisodeBatch, info_columns
-from .step_kernel import I_FAILURE, I_TRUNCATED, PAST_END, STEP, TERM_COLUMNS, step_serial
+from .step_kernel import I_FAILURE, I_TRUNCATED, PAST_END, STEP, TERM_COLUMNS
 
 if TYPE_CHECKING:
     from ..render import Viewer
@@ -149,7 +148,7 @@ class SuspensionEnv(gym.Env):
 
     def _bind_rows(self) -> None:
         # this env's rows of the kernel's arrays (views), bound once for a lean step()
-        self._kernel_args = self.batch.kernel_args
+        self._kernel_args, self._step = self.batch.kernel_args, self.batch.kernels[0]
         self._actions, self._ints_row = self.batch.actions, self.batch.ints[0]
         self._info_row, self._obs_row = self.batch.info[0], self.batch.obs[0]
 
@@ -164,7 +163,7 @@ class SuspensionEnv(gym.Env):
         batch = self.batch
         batch.start(0, self.np_random, options)
         self.params = batch.params[0]
-        step_serial(*self._kernel_args)
+        self._step(*self._kernel_args)
         batch.mode[0] = STEP
         self._active = True
         info = self._info(self._info_row.tolist())
@@ -176,7 +175,7 @@ class SuspensionEnv(gym.Env):
         if not self._active:
             raise RuntimeError("call reset() before step()")
         self._actions[0] = check_action(action)
-        step_serial(*self._kernel_args)
+        self._step(*self._kernel_args)
         counts = self._ints_row.tolist()
         truncated = bool(counts[I_TRUNCATED])
         if counts[I_FAILURE] == PAST_END:
@@ -226,8 +225,9 @@ class SuspensionEnv(gym.Env):
         z, zd = float(self.batch.road_z[0, i]), float(self.batch.road_zd[0, i])
         semi = self.actuator.mode == "semi_active"
         x = np.asarray(x, dtype=float)
-        rows = evaluate_rows(self.model.MODEL_ID, self.params.packed, x[:-1], x[-1], z, zd, semi)
-        out = {name: float(rows[ROW_OUTPUTS + j]) for j, name in enumerate(OUTPUTS)}
+        rows = evaluate_model_rows(self.model, self.params.packed, x[:-1], x[-1], z, zd, semi)
+        n = self.model.N_STATE  # the derivative comes first
+        out = {name: float(rows[n + j]) for j, name in enumerate(OUTPUTS)}
         out["road_height_m"] = z
         return out
 
@@ -241,24 +241,24 @@ class SuspensionEnv(gym.Env):
         """Copy of the simulation state within the current episode (for MPC, search, tests)."""
         if not self._active:
             raise RuntimeError("call reset() before get_state()")
-        state = self.batch.state[0]
-        return {"x": state[:N_FULL].copy(), "delay_buffer": state[N_FULL:].copy(), "step": self._k}
+        state, n_full = self.batch.state[0], self.batch.n_full
+        return {"x": state[:n_full].copy(), "delay_buffer": state[n_full:].copy(), "step": self._k}
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         """Restore a state from :meth:`get_state` (same episode: the road is kept)."""
         if not self._active:
             raise RuntimeError("call reset() before set_state()")
         reject_unknown("state key", state, ("x", "delay_buffer", "step"))
-        row, counters = self.batch.state[0], self.batch.counters[0]
+        row, counters, n_full = self.batch.state[0], self.batch.counters[0], self.batch.n_full
         x = np.asarray(state["x"], dtype=float)
-        if x.shape != (N_FULL,) or not np.all(np.isfinite(x)):
-            raise ValueError(f"state['x'] must be finite with shape ({N_FULL},)")
+        if x.shape != (n_full,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"state['x'] must be finite with shape ({n_full},)")
         buf = np.asarray(state["delay_buffer"], dtype=float)
-        if buf.shape != row[N_FULL:].shape:
-            raise ValueError(f"state['delay_buffer'] must have shape {row[N_FULL:].shape}")
+        if buf.shape != row[n_full:].shape:
+            raise ValueError(f"state['delay_buffer'] must have shape {row[n_full:].shape}")
         step = int(state["step"])
         check_range("state['step']", step, 0, int(counters[1]) - 1)
-        row[:N_FULL], row[N_FULL:], counters[0] = x, buf, step
+        row[:n_full], row[n_full:], counters[0] = x, buf, step
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

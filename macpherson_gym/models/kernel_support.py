@@ -6,10 +6,11 @@ compiling it, and ``error_model="numpy"``, so a division by zero gives inf/nan a
 lives in a file whose name contains ``kernel``. numba invalidates a cached function only when
 *its own* file changes, not when a function it calls (and inlined) changes in another file; so
 at import :func:`guard_cache` hashes every kernel file and, when any of them changed since the
-caches were written, touches them all, which invalidates every cached kernel at once (a model's
-kernel module outside the package calls it for its own file). The
-kernels also compile in constants from :data:`KERNEL_INPUTS` (the reward's term table), which
-are hashed with them.
+caches were written, deletes their cached kernels, which invalidates every cached kernel at
+once (it touches them too, for numba versions that stamp a cache with its file's mtime: numba
+0.68 stamps it with a hash of the file's content, so a touch alone left stale kernels). A
+model's kernel module outside the package calls it for its own file. The kernels also compile
+in constants from :data:`KERNEL_INPUTS` (the reward's term table), which are hashed with them.
 
 :func:`broadcast_rows` is the numpy side of the kernels' batch loops: it broadcasts the
 arguments of a numpy-API call (``derivatives(state, force, z, zd, params)`` and friends) to one
@@ -24,6 +25,7 @@ import pathlib
 
 import numba
 import numpy as np
+from numba.core.caching import FunctionCache
 
 __all__ = [
     "jit",
@@ -179,12 +181,26 @@ def guard_cache(files: tuple[pathlib.Path, ...] = KERNEL_FILES, stamp_path=_STAM
         if stamp_path.exists() and stamp_path.read_text() == stamp:
             return False
         for path in files:
-            os.utime(path)
+            os.utime(path)  # older numba stamps a cached kernel with its file's mtime
+            _drop_cached(path)  # numba 0.68 with a hash of the file's content
         stamp_path.parent.mkdir(exist_ok=True)
         stamp_path.write_text(stamp)
     except OSError:
         return False
     return True
+
+
+def _drop_cached(path: pathlib.Path) -> None:
+    """Delete numba's cached kernels of the source file ``path`` (index and data files), where
+    numba's own cache locator puts them (``__pycache__``, ``NUMBA_CACHE_DIR``, ...)."""
+    namespace: dict = {}
+    exec(compile("def kernel():\n    pass\n", str(path), "exec"), namespace)  # its file: path
+    try:
+        folder = pathlib.Path(FunctionCache(namespace["kernel"]).cache_path)
+    except RuntimeError:  # no cache location for this file: nothing cached
+        return
+    for cached in folder.glob(f"{path.stem}.*.nb[ic]"):
+        cached.unlink(missing_ok=True)
 
 
 def broadcast_rows(arrays, vector: tuple[bool, ...]):

@@ -4,7 +4,9 @@ With the passive car (zero action) on the default roads and speeds, the raw (unw
 are averaged over many episodes; then ``comfort = 1``, ``handling`` makes the mean handling term
 equal the mean comfort term, ``travel`` and ``camber`` make theirs a tenth of it, and ``effort``
 and ``bump_stop`` make a command of RMS 0.1 (10 % of the force limit) and a 1 cm bump-stop
-penetration cost 1 % and 100 % of the mean comfort term.
+penetration cost 1 % and 100 % of the mean comfort term. Where the tyre load is the force the
+tyre carries (``tyre_load="contact"``: the v1 envs), ``contact_loss = handling``: a step off the
+road costs the handling term of the full static load (ratio -1) again.
 
 Run ``python -m benchmarks.calibrate_rewards --env macpherson_gym/QuarterCar-v0``; the printed
 weights are the env's defaults (its docstring records this output).
@@ -27,6 +29,7 @@ UNIT_WEIGHTS = {
     "travel": 1.0,
     "effort": 1.0,
     "bump_stop": 1.0,
+    "contact_loss": 1.0,
 }
 
 
@@ -47,8 +50,9 @@ def raw_term_means(env_id: str, episodes: int, seed: int = 0) -> dict[str, float
     return {name: total / steps for name, total in sums.items()}
 
 
-def weights_from_means(means: dict[str, float]) -> dict[str, float]:
-    """The calibration rule of the module docstring (3 significant digits)."""
+def weights_from_means(means: dict[str, float], tyre_load: str = "spring") -> dict[str, float]:
+    """The calibration rule of the module docstring (3 significant digits); with the tyre load
+    as the tyre carries it (``tyre_load="contact"``, the v1 envs) also ``contact_loss``."""
     comfort = means["comfort"]
     out = {
         "comfort": 1.0,
@@ -58,6 +62,8 @@ def weights_from_means(means: dict[str, float]) -> dict[str, float]:
         "effort": 0.01 * comfort / 0.1**2,
         "bump_stop": comfort / (0.01 / BUMP_STOP_SCALE_M) ** 2,
     }
+    if tyre_load == "contact":  # a step off the road costs its handling term again
+        out["contact_loss"] = out["handling"]
     return {k: float(f"{v:.3g}") for k, v in out.items()}
 
 
@@ -71,7 +77,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{args.env}: passive car, {args.episodes} default episodes (seeds {args.seed}..)")
     for name, value in means.items():
         print(f"  mean raw {name:<10s} {value:.6g}")
-    weights = weights_from_means(means)
+    tyre_load = gym.make(args.env).unwrapped.config.tyre_load
+    weights = weights_from_means(means, tyre_load)
     print("RewardWeights(" + ", ".join(f"{k}={v!r}" for k, v in weights.items()) + ")")
 
 

@@ -14,19 +14,19 @@ from gymnasium.envs.registration import register, registry
 
 __version__ = "0.1.0"
 
-_ENVS = {
-    "macpherson_gym/McPherson-v0": "macpherson_gym.envs.mcpherson:McPhersonEnv",
-    "macpherson_gym/QuarterCar-v0": "macpherson_gym.envs.quarter_car:QuarterCarEnv",
-}
+from .versions import ENV_IDS
 
-_VECTOR_ENVS = {
-    "macpherson_gym/McPherson-v0": "macpherson_gym.envs.vector_env:McPhersonVectorEnv",
-    "macpherson_gym/QuarterCar-v0": "macpherson_gym.envs.vector_env:QuarterCarVectorEnv",
-}
+#: the registered ids of the v0 envs (the classes' own defaults)
+_ENVS = {env_id: entry for env_id, (entry, _, options) in ENV_IDS.items() if not options}
 
-for _env_id, _entry_point in _ENVS.items():
+for _env_id, (_entry_point, _vector_entry_point, _options) in ENV_IDS.items():
     if _env_id not in registry:
-        register(id=_env_id, entry_point=_entry_point, vector_entry_point=_VECTOR_ENVS[_env_id])
+        register(
+            id=_env_id,
+            entry_point=_entry_point,
+            vector_entry_point=_vector_entry_point,
+            kwargs=_options,
+        )
 
 
 #: subpackages and modules reachable as attributes right after ``import macpherson_gym``
@@ -46,6 +46,7 @@ _SUBMODULES = (
     "scoring",
     "sim",
     "vector",
+    "versions",
     "wk_filter",
     "wrappers",
 )

@@ -2,17 +2,18 @@
 
 Reward = -(sum of weighted dimensionless terms), each term ``weight * (signal / scale)**2``:
 
-=============  =========================================  =====================
-term           quantity                                   scale
-=============  =========================================  =====================
-``comfort``    body acceleration (gravity excluded)       1 m/s^2
-``handling``   dynamic tyre load (spring part)            static tyre load
-``camber``     camber change                              1 deg
-``travel``     suspension travel                          travel limit
-``effort``     force command                              force limit
-``bump_stop``  bump-stop penetration past the limit       0.01 m
-``failure``    1 on the step a simulation diverges        -
-=============  =========================================  =====================
+================  ============================================  =================
+term              quantity                                      scale
+================  ============================================  =================
+``comfort``       body acceleration (gravity excluded)          1 m/s^2
+``handling``      dynamic tyre load (the env's ``tyre_load``)   static tyre load
+``camber``        camber change                                 1 deg
+``travel``        suspension travel                             travel limit
+``effort``        force command                                 force limit
+``bump_stop``     bump-stop penetration past the limit          0.01 m
+``contact_loss``  1 while the tyre is off the road, else 0       1 (-)
+``failure``       1 on the step a simulation diverges           -
+================  ============================================  =================
 
 :data:`TERM_TABLE` drives everything that depends on the terms: the compiled reward of the step
 kernel (:mod:`.envs.step_kernel`, its signal and scale indices), the ``reward_terms`` infos, the
@@ -89,6 +90,7 @@ TERM_TABLE = (
         "bump-stop penetration / 0.01 m",
         linear=False,
     ),
+    Term("contact_loss", "tyre_airborne", 1.0, "1 while the tyre is off the road", linear=False),
 )
 TERMS = tuple(term.name for term in TERM_TABLE)
 
@@ -104,6 +106,7 @@ class RewardWeights:
     travel: float = 0.0
     effort: float = 0.0
     bump_stop: float = 0.0
+    contact_loss: float = 0.0
     failure: float = 100.0  # paid once, on the step where the simulation diverges
 
     def __post_init__(self) -> None:

@@ -9,12 +9,13 @@ stops).
 import numpy as np
 
 MCPHERSON, QUARTER_CAR = "macpherson_gym/McPherson-v0", "macpherson_gym/QuarterCar-v0"
-#: Default weights (comfort, handling, camber, travel, effort, bump_stop) of the tables
+#: Default weights (comfort, handling, camber, travel, effort, bump_stop, contact_loss) of the
+#: tables
 WEIGHTS = {
     MCPHERSON: {"comfort": 1.0, "handling": 34.8, "camber": 0.607, "travel": 7.95,
-                "effort": 0.577, "bump_stop": 0.577},
+                "effort": 0.577, "bump_stop": 0.577, "contact_loss": 0.0},
     QUARTER_CAR: {"comfort": 1.0, "handling": 40.0, "camber": 0.0, "travel": 14.0,
-                  "effort": 0.896, "bump_stop": 0.896},
+                  "effort": 0.896, "bump_stop": 0.896, "contact_loss": 0.0},
 }  # fmt: skip
 #: ms, mu [kg] of the default presets ("ride": 453 and 71 kg; "swift": 422 and 87.5 kg)
 MASSES_KG = {MCPHERSON: (453.0, 71.0), QUARTER_CAR: (422.0, 87.5)}
@@ -43,6 +44,7 @@ def raw_quantities(env_id, out):
         "travel": (travel / TRAVEL_LIMIT_M) ** 2,
         "effort": out["action"] ** 2,
         "bump_stop": (penetration / BUMP_STOP_SCALE_M) ** 2,
+        "contact_loss": (out["tyre_force_n"] <= 0.0).astype(float),  # 1 off the road
     }
 
 

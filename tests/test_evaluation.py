@@ -55,7 +55,7 @@ def test_rollout_records_and_cost_match_rewards(env_id):
     # scale (ms + mu) g one more), so each term agrees to a few roundings, 8 eps relative
     for name, want in expected.items():
         np.testing.assert_allclose(out[f"term_{name}"], want, rtol=8 * EPS, atol=0, err_msg=name)
-        if name != "camber" or "McPherson" in env_id:
+        if rt.WEIGHTS[env_id][name] != 0.0:  # (v0: no camber on the quarter car, no contact_loss)
             assert np.any(want != 0.0), name  # the term really was exercised
     # the reward is their sum (6 additions of terms of one sign: 6 eps relative)
     np.testing.assert_allclose(out["reward"], sum(expected.values()), rtol=8 * EPS, atol=0)

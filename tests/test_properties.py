@@ -39,18 +39,21 @@ def test_semi_active_force_never_adds_energy(force, rate):
 def test_reward_terms_are_non_negative_and_scale_with_weights(acc, load, camber, travel, action,
                                                               pen):  # fmt: skip
     w = RewardWeights(comfort=1.0, handling=2.0, camber=0.5, travel=3.0, effort=0.1,
-                      bump_stop=1.0)  # fmt: skip
+                      bump_stop=1.0, contact_loss=4.0)  # fmt: skip
+    airborne = float(load <= -5000.0)  # off the road: the tyre carries nothing
     outputs = {"body_acc_mps2": acc, "dynamic_tyre_load_n": load, "camber_deg": camber,
-               "suspension_travel_m": travel, "bump_stop_penetration_m": pen}  # fmt: skip
+               "suspension_travel_m": travel, "bump_stop_penetration_m": pen,
+               "tyre_airborne": airborne}  # fmt: skip
     params = SimpleNamespace(static_tyre_load_n=5000.0, travel_limit_m=0.1)
     terms = reward_terms(w, outputs, action, params)
     double_w = RewardWeights(**{k: 2 * v for k, v in w.as_dict().items()})
     double = reward_terms(double_w, outputs, action, params)
     # the table of rewards.py, written here: weight * (signal / scale)**2 with the scales
-    # 1 m/s^2, the static tyre load, 1 deg, the travel limit, the action itself, 0.01 m
+    # 1 m/s^2, the static tyre load, 1 deg, the travel limit, the action itself, 0.01 m, 1
     expected = {"comfort": 1.0 * acc**2, "handling": 2.0 * (load / 5000.0) ** 2,
                 "camber": 0.5 * camber**2, "travel": 3.0 * (travel / 0.1) ** 2,
-                "effort": 0.1 * action**2, "bump_stop": 1.0 * (pen / 0.01) ** 2}  # fmt: skip
+                "effort": 0.1 * action**2, "bump_stop": 1.0 * (pen / 0.01) ** 2,
+                "contact_loss": 4.0 * airborne}  # fmt: skip
     assert list(terms) == list(expected)
     for name, value in terms.items():
         assert value >= 0.0

@@ -19,7 +19,11 @@ def test_every_term_names_a_signal_and_a_scale_the_kernels_have():
     assert [f for f in RewardWeights.__dataclass_fields__] == [*TERMS, "failure"]
 
 
-@pytest.mark.parametrize("env_id", ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0"])
+ALL_MODELS = ["macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0",
+              "macpherson_gym/QuarterCar-v1", "macpherson_gym/McPherson-v1"]  # fmt: skip
+
+
+@pytest.mark.parametrize("env_id", ALL_MODELS)
 def test_the_numpy_terms_equal_the_kernels_bit_for_bit(env_id):
     """``reward_terms`` on the step's signals as the infos give them (public API only; the
     bump-stop penetration from the travel and the +-0.1 m limit, as the kernel computes it)."""
@@ -41,6 +45,7 @@ def test_the_numpy_terms_equal_the_kernels_bit_for_bit(env_id):
             "camber_deg": info.get("camber_deg", 0.0),
             "suspension_travel_m": travel,
             "bump_stop_penetration_m": max(travel - limit, 0.0) - max(-limit - travel, 0.0),
+            "tyre_airborne": float(info["tyre_force_n"] <= 0.0),
         }
         hits += outputs["bump_stop_penetration_m"] != 0.0
         clipped = min(max(float(action[0]), -1.0), 1.0)

@@ -33,15 +33,27 @@ from ..actuator import ActuatorConfig, make_actuator
 from ..models.contract import SuspensionModel
 from ..rewards import RewardWeights, make_weights
 from ..road_spec import road_from_spec, road_to_spec
-from ..roads import Mix, check_grid
+from ..roads import check_grid
 from .checks import check_randomize, check_speed
-from .defaults import ENV_MODELS, ModelEntry
+from .defaults import ENV_MODELS, VERSION_DEFAULTS, ModelEntry
 from .observation import channels, observation_names
 
-__all__ = ["EnvConfig", "CONFIG_VERSION", "MAX_ROAD_POINTS", "OBSERVATIONS", "RENDER_MODES"]
+__all__ = [
+    "EnvConfig",
+    "CONFIG_VERSION",
+    "MAX_ROAD_POINTS",
+    "OBSERVATIONS",
+    "RENDER_MODES",
+    "TYRE_LOADS",
+]
 
 CONFIG_VERSION = 1  # of the layout of :meth:`EnvConfig.to_dict`
 OBSERVATIONS = ("state", "sensors")
+#: what ``dynamic_tyre_load_n`` (and so the handling term) is: ``"spring"`` the tyre spring's
+#: change from static, ``kt x``, which goes on below -static load while the tyre is airborne
+#: (the v0 envs), or ``"contact"`` the vertical force the tyre carries minus the static load,
+#: never below -static load (an airborne tyre carries no load; the v1 envs)
+TYRE_LOADS = ("spring", "contact")
 RENDER_MODES = ("rgb_array", "human")
 #: cap on the road grid of one episode, checked before anything is allocated (3600 s at
 #: dt = 1 ms and 4 substeps is 28.8 M points)
@@ -56,6 +68,7 @@ INFO_KEYS = (
     "dynamic_tyre_load_n",
     "actuator_force_n",
     "road_height_m",
+    "tyre_airborne",
 )
 
 
@@ -100,13 +113,23 @@ class EnvConfig:
     randomize: Any = ()
     render_mode: str | None = None
     info_loads: bool = False
+    tyre_load: str | None = None
+    env_version: int = 0
     preset: InitVar[str | None] = None
 
     def __post_init__(self, preset: str | None) -> None:
         check_choice("model", self.model, tuple(ENV_MODELS))
-        entry = self.entry
+        if isinstance(self.env_version, bool) or not isinstance(
+            self.env_version, (int, np.integer)
+        ):
+            raise ValueError(f"env_version must be one of {tuple(VERSION_DEFAULTS)}, got "
+                             f"{self.env_version!r}")  # fmt: skip
+        check_choice("env_version", self.env_version, tuple(VERSION_DEFAULTS))
+        entry, version = self.entry, VERSION_DEFAULTS[self.env_version]
+        _set(self, "env_version", int(self.env_version))
         _set(self, "params", _resolve_params(entry, preset, self.params))
-        _set(self, "road", road_from_spec(self.road) if self.road is not None else Mix())
+        road = version["road"] if self.road is None else road_from_spec(self.road)
+        _set(self, "road", road)
         _set(self, "speed", check_speed(self.speed, "speed"))
         integrator = sim.Integrator(dt=self.dt, substeps=self.substeps)
         _set(self, "dt", float(self.dt))
@@ -126,7 +149,8 @@ class EnvConfig:
                 f"exact), got sensor_noise={self.sensor_noise!r}"
             )
         _set(self, "sensor_noise", float(self.sensor_noise))
-        _set(self, "reward_weights", make_weights(self.reward_weights, entry.default_weights))
+        weights = entry.weights(self.env_version)
+        _set(self, "reward_weights", make_weights(self.reward_weights, weights))
         ranges = dict(self.randomize) if self.randomize else None
         _set(self, "randomize", tuple(check_randomize(ranges, self.params).items()))
         if self.render_mode is not None:
@@ -135,6 +159,9 @@ class EnvConfig:
             raise ValueError(f"info_loads must be True or False, got {self.info_loads!r}")
         if self.info_loads and not entry.has_camber:
             raise ValueError("info_loads is available for McPherson-v0 only (component loads)")
+        if self.tyre_load is None:
+            _set(self, "tyre_load", version["tyre_load"])
+        check_choice("tyre_load", self.tyre_load, TYRE_LOADS)
         n_grid = sim.road_grid_points(integrator, self.max_steps, self.preview)
         if n_grid > MAX_ROAD_POINTS:
             raise ValueError(
@@ -216,6 +243,8 @@ class EnvConfig:
             "randomize": {name: list(r) for name, r in self.randomize},
             "render_mode": self.render_mode,
             "info_loads": self.info_loads,
+            "tyre_load": self.tyre_load,
+            "env_version": self.env_version,
         }
 
     @classmethod

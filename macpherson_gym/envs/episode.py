@@ -56,6 +56,7 @@ def _kernel_config(config: EnvConfig, columns: dict[str, int]) -> np.ndarray:
         "failure_travel_factor": FAILURE_TRAVEL_FACTOR,
         "failure_acc_mps2": FAILURE_ACC_MPS2,
         "preview_scale_m": PREVIEW_SCALE_M,
+        "contact_load": float(config.tyre_load == "contact"),
         **{f"col_{name}": column for name, column in columns.items()},
     }
     values.update({f"w_{name}": getattr(w, name) for name in TERMS})

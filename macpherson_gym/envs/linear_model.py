@@ -159,6 +159,10 @@ def build_linear_model(config: EnvConfig, params: Any = None) -> LinearModel:
         return c, zeros_u, np.asarray(float(d_w))
 
     out_rows = {name: (c_m[i], d_m[i]) for i, name in enumerate(model.OUTPUT_NAMES)}
+    if config.tyre_load == "contact":  # the tyre force's change while in contact
+        out_rows["dynamic_tyre_load_n"] = _tyre_force_row(
+            out_rows["tyre_deflection_m"], n_q, params
+        )
     outputs = {
         k: row(out_rows[k][0], out_rows[k][1][0], out_rows[k][1][2]) for k in INVARIANT_OUTPUTS
     }
@@ -202,6 +206,22 @@ def build_linear_model(config: EnvConfig, params: Any = None) -> LinearModel:
         force_limit_n=f_lim,
         notes=tuple(notes),
     )
+
+
+def _tyre_force_row(deflection, n_q: int, params) -> tuple[np.ndarray, np.ndarray]:
+    """``(c, d)`` of ``kt x + ct dx/dt`` (``x`` the tyre deflection, from its row ``(c, d)``
+    over the model state and ``(force, z_r, dz_r/dt)``): the linear part of the tyre force.
+
+    The deflection depends on the positions and the road height only, so its rate takes the
+    position coefficients onto the velocities and the road height's onto its rate.
+    """
+    c, d = deflection
+    if np.any(c[n_q:] != 0.0) or d[0] != 0.0 or d[2] != 0.0:
+        raise AssertionError("the tyre deflection must depend on positions and road height only")
+    c_rate = np.concatenate([np.zeros(n_q), c[:n_q]])
+    d_rate = np.array([0.0, 0.0, d[1]])
+    kt, ct = float(np.mean(params.kt)), float(np.mean(params.ct))
+    return kt * c + ct * c_rate, kt * d + ct * d_rate
 
 
 def _with_delay(ad0, bd0, ed0, delay: int):

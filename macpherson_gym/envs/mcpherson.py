@@ -63,6 +63,7 @@ class McPhersonEnv(SuspensionEnv):
     | travel      | suspension travel / travel limit                    | 7.95           |
     | effort      | action (force command / force limit)                | 0.577          |
     | bump_stop   | bump-stop penetration / 0.01 m                      | 0.577          |
+    | contact_loss| 1 while the tyre is off the road                    | 0.0            |
     | failure     | 1 on a diverging step (paid once)                   | 100            |
 
     Default weights (:data:`MCPHERSON_WEIGHTS`) follow the calibration rule of
@@ -90,8 +91,8 @@ class McPhersonEnv(SuspensionEnv):
     ## Info
     As ``QuarterCar-v0`` (``body_disp_m``, ``body_acc_mps2``, ``wheel_disp_m`` — the wheel
     centre —, ``suspension_travel_m``, ``tyre_force_n``, ``dynamic_tyre_load_n``,
-    ``actuator_force_n``, ``road_height_m``, ``reward_terms``) plus ``camber_deg`` and
-    ``track_change_m`` (lateral displacement of the contact point).
+    ``actuator_force_n``, ``road_height_m``, ``tyre_airborne``, ``reward_terms``) plus
+    ``camber_deg`` and ``track_change_m`` (lateral displacement of the contact point).
 
     ## Arguments
     As ``QuarterCar-v0``, with ``params`` a
@@ -100,6 +101,9 @@ class McPhersonEnv(SuspensionEnv):
 
     ## Version History
     - v0: initial release.
+    - v1 (``macpherson_gym/McPherson-v1``, ``env_version=1``): as ``QuarterCar-v1`` (roads,
+      ``tyre_load="contact"``, ``contact_loss``), weights recalibrated
+      (:data:`~macpherson_gym.envs.defaults.MCPHERSON_V1_WEIGHTS`).
     """
 
     model_name = "mcpherson"  # its defaults: .defaults.ENV_MODELS

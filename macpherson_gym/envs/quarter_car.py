@@ -57,6 +57,7 @@ class QuarterCarEnv(SuspensionEnv):
     | travel      | suspension travel / travel limit                    | 14.0           |
     | effort      | action (force command / force limit)                | 0.896          |
     | bump_stop   | bump-stop penetration / 0.01 m                      | 0.896          |
+    | contact_loss| 1 while the tyre is off the road                    | 0.0            |
     | failure     | 1 on a diverging step (paid once)                   | 100            |
 
     Default weights (:data:`QUARTER_CAR_WEIGHTS`) are calibrated on the default road
@@ -84,7 +85,8 @@ class QuarterCarEnv(SuspensionEnv):
     ``body_disp_m``, ``body_acc_mps2`` (inertial, gravity excluded, at the end of the step with
     the force acting then), ``wheel_disp_m``, ``suspension_travel_m``, ``tyre_force_n`` (total,
     unilateral), ``dynamic_tyre_load_n`` (``kt`` x deflection change, the spring part),
-    ``actuator_force_n``, ``road_height_m``, ``reward_terms``; at reset also ``road`` (the
+    ``actuator_force_n``, ``road_height_m``, ``tyre_airborne`` (1 while the tyre is off the road,
+    else 0), ``reward_terms``; at reset also ``road`` (the
     episode's concrete road) and ``speed_mps``.
 
     ## Arguments
@@ -110,6 +112,8 @@ class QuarterCarEnv(SuspensionEnv):
     | ``randomize``      | None                | ``{"ms": (0.9, 1.3), ...}``: per-episode factors|
     | ``render_mode``    | None                | ``"rgb_array"`` (front view) or ``"human"``     |
     | ``info_loads``     | False               | McPherson-v0 only: component loads in ``info``  |
+    | ``tyre_load``      | the version's       | ``"spring"`` (v0) or ``"contact"`` (v1): below  |
+    | ``env_version``    | 0                   | 0 or 1: the version's defaults (``-v1`` ids: 1) |
     | ``config``         | None                | an ``EnvConfig``, instead of all the others     |
 
     Classes: :class:`~macpherson_gym.models.quarter_car.QuarterCarParams`,
@@ -118,8 +122,20 @@ class QuarterCarEnv(SuspensionEnv):
     ``get_state()``/``set_state()`` copy and restore the simulation state; ``linear_model()``
     publishes the linearisation of exactly what is simulated.
 
+    ``tyre_load``: ``"spring"`` makes ``dynamic_tyre_load_n`` the tyre spring's change,
+    ``kt`` x deflection change, which goes on below minus the static load while the tyre is off
+    the road; ``"contact"`` makes it the vertical force the tyre carries minus the static load
+    (never below minus the static load: an airborne tyre carries none), and the linear model's
+    handling row the tyre force's linear part (spring and damper).
+
     ## Version History
     - v0: initial release.
+    - v1 (``macpherson_gym/QuarterCar-v1``, ``env_version=1``): roads of ISO classes A-D at
+      fast FFT lengths with events of five kinds drawn per episode (bumps, potholes, steps up
+      and down, round-top humps), ``tyre_load="contact"``, the ``contact_loss`` term, weights
+      recalibrated (:data:`~macpherson_gym.envs.defaults.QUARTER_CAR_V1_WEIGHTS`); what and why:
+      :mod:`macpherson_gym.versions`. v0 is unchanged (its infos gained ``tyre_airborne`` and
+      the ``contact_loss`` term, always 0).
     """
 
     model_name = "quarter_car"  # its defaults: .defaults.ENV_MODELS

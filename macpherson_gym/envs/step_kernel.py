@@ -49,9 +49,13 @@ from ..models import model_kernel
 from ..models.kernel_support import (
     COMMON_PARAMS,
     O_BODY_ACC,
+    O_DYNAMIC_LOAD,
     O_TRAVEL,
+    O_TYRE_FORCE,
     OUTPUTS,
+    P_STATIC_LOAD,
     P_TRAVEL_LIMIT,
+    derive_outputs,
     jit,
 )
 from ..models.model_kernel import derivative, outputs, valid
@@ -95,6 +99,7 @@ CONFIG = (
     + ("preview", "points_per_step", "n_channels")
     + tuple(f"w_{term}" for term in TERMS)
     + ("w_failure", "failure_travel_factor", "failure_acc_mps2", "preview_scale_m")
+    + ("contact_load",)
     + ("col_params", "col_action", "col_obs", "col_info")
 )
 C_MODEL, C_H, C_SUBSTEPS = CONFIG.index("model"), CONFIG.index("h"), CONFIG.index("substeps")
@@ -109,6 +114,7 @@ C_TRAVEL_FACTOR, C_ACC_LIMIT = (
     CONFIG.index("failure_acc_mps2"),
 )
 C_PREVIEW_SCALE = CONFIG.index("preview_scale_m")
+C_CONTACT_LOAD = CONFIG.index("contact_load")  # 1: dynamic tyre load from the tyre force
 C_PARAMS, C_ACTION = CONFIG.index("col_params"), CONFIG.index("col_action")
 C_OBS, C_INFO = CONFIG.index("col_obs"), CONFIG.index("col_info")
 N_CONFIG = len(CONFIG)  # the channels' scales and output indices follow
@@ -161,6 +167,16 @@ def _observe(config, floats, i, road, grid, n_full):
 
 
 @jit(inline=True)
+def _derive(config, p, floats, i, out):
+    """The derived outputs of env ``i``'s output row (from column ``out``), and with the
+    config's ``contact_load`` the dynamic tyre load as the tyre carries it: its vertical force
+    minus the static load (>= -static load; the spring part otherwise)."""
+    derive_outputs(floats, i, out)
+    if config[C_CONTACT_LOAD] > 0.0:
+        floats[i, out + O_DYNAMIC_LOAD] = floats[i, out + O_TYRE_FORCE] - p[P_STATIC_LOAD]
+
+
+@jit(inline=True)
 def _failure(config, floats, i, out, travel_limit):
     """Failure code of env ``i``'s output row, which starts at column ``out``."""
     for j in range(len(OUTPUTS)):
@@ -202,6 +218,7 @@ def _start(config, floats, ints, road, i, outputs, zeros, model, p):
         floats[i, info + j] = 0.0
     z, zd = road[i, 0, 0], road[i, 1, 0]
     outputs(model, p, zeros, 0.0, False, z, zd, floats, i, info + INFO_OFFSET)
+    _derive(config, p, floats, i, info + INFO_OFFSET)
     floats[i, info + INFO_ROAD] = z
     _observe(config, floats, i, road, 0, len(zeros))
 
@@ -253,6 +270,7 @@ def step_env_of(i, config, floats, ints, road, derivative, outputs, valid, zeros
     out = info + INFO_OFFSET
     z, zd = road[i, 0, grid], road[i, 1, grid]
     outputs(model, p, x, x[-1], semi, z, zd, floats, i, out)
+    _derive(config, p, floats, i, out)
     floats[i, info + INFO_ROAD] = z
     ints[i, I_FAILURE] = _failure(config, floats, i, out, p[P_TRAVEL_LIMIT])
     if ints[i, I_FAILURE]:

@@ -228,6 +228,8 @@ class SuspensionEnv(gym.Env):
         rows = evaluate_model_rows(self.model, self.params.packed, x[:-1], x[-1], z, zd, semi)
         n = self.model.N_STATE  # the derivative comes first
         out = {name: float(rows[n + j]) for j, name in enumerate(OUTPUTS)}
+        if self.config.tyre_load == "contact":  # as the step kernel reports it
+            out["dynamic_tyre_load_n"] = out["tyre_force_n"] - float(self.params.static_tyre_load_n)
         out["road_height_m"] = z
         return out
 

@@ -41,6 +41,8 @@ __all__ = [
     "COMMON_PARAMS",
     "LINEAR_OUTPUTS",
     "OUTPUTS",
+    "DERIVED_OUTPUTS",
+    "derive_outputs",
 ]
 
 _PACKAGE = pathlib.Path(__file__).resolve().parents[1]
@@ -95,6 +97,7 @@ OUTPUTS = LINEAR_OUTPUTS + (
     "strut_length_change_m",  # extension positive (McPherson)
     "actuator_force_n",  # force acting on the car (after the semi-active rule) [N]
     "strut_rate_mps",  # strut extension rate
+    "tyre_airborne",  # 1 while the tyre is off the road (no vertical force), else 0 (derived)
 )
 N_LINEAR_OUTPUTS = len(LINEAR_OUTPUTS)
 O_BODY_DISP = OUTPUTS.index("body_disp_m")
@@ -115,6 +118,10 @@ O_LATERAL_FORCE = OUTPUTS.index("lateral_tyre_force_n")
 O_STRUT_CHANGE = OUTPUTS.index("strut_length_change_m")
 O_ACTUATOR_FORCE = OUTPUTS.index("actuator_force_n")
 O_STRUT_RATE = OUTPUTS.index("strut_rate_mps")
+O_TYRE_AIRBORNE = OUTPUTS.index("tyre_airborne")
+#: Outputs the generic kernels derive from a model's others (:func:`derive_outputs`): a model's
+#: ``outputs`` writes every other entry of the row.
+DERIVED_OUTPUTS = ("tyre_airborne",)
 
 
 def jit(function=None, *, inline: bool = False):
@@ -136,6 +143,12 @@ def stack_params(values) -> np.ndarray:
     values = [np.asarray(v, dtype=float) for v in values]
     shape = np.broadcast_shapes(*(v.shape for v in values))
     return np.stack([np.broadcast_to(v, shape) for v in values], axis=-1)
+
+
+@jit(inline=True)
+def derive_outputs(out, row, start):
+    """Write :data:`DERIVED_OUTPUTS` of the output row in ``out[row, start:]`` from the rest."""
+    out[row, start + O_TYRE_AIRBORNE] = 1.0 if out[row, start + O_TYRE_FORCE] <= 0.0 else 0.0
 
 
 @jit(inline=True)

@@ -34,7 +34,7 @@ from numba.cpython.unsafe.tuple import tuple_setitem
 
 from . import mcpherson_kernel as mk
 from . import quarter_car_kernel as qk
-from .kernel_support import OUTPUTS, broadcast_rows, jit
+from .kernel_support import OUTPUTS, broadcast_rows, derive_outputs, jit
 
 __all__ = [
     "QUARTER_CAR",
@@ -137,6 +137,7 @@ def evaluate_body(
         force, z, zd = forces[i], road_z[i], road_zd[i]
         q = load_tuple(state, i, zeros)
         outputs(model, p, q, force, semi_active, z, zd, out, i, n)
+        derive_outputs(out, i, n)
         d = derivative(model, p, q, force, semi_active, z, zd)
         for j in range(n):
             out[i, j] = d[j]

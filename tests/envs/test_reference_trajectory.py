@@ -1,7 +1,8 @@
 """Stored reference rollouts guard against silent drift of dynamics, reward or observation.
 
 Any change that alters them must bump the env version (CHANGELOG.md) and refresh the files:
-``python -m tests.envs.test_reference_trajectory``.
+``python -m tests.envs.test_reference_trajectory`` (which writes the missing ones of new ids and
+refuses to overwrite a stored one unless given ``--overwrite``).
 """
 
 import pathlib
@@ -10,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import macpherson_gym
+from macpherson_gym.versions import ENV_IDS
 
 DATA = pathlib.Path(__file__).resolve().parents[1] / "data"
 N_STEPS = 300
@@ -32,7 +33,7 @@ def _record(env_id):
     return {"obs": np.array(observations), "reward": np.array(rewards), "action": actions}
 
 
-@pytest.mark.parametrize("env_id", list(macpherson_gym._ENVS))
+@pytest.mark.parametrize("env_id", list(ENV_IDS))
 def test_rollout_matches_stored_reference(env_id):
     path = _file(env_id)
     if not path.exists():
@@ -50,7 +51,13 @@ def test_rollout_matches_stored_reference(env_id):
 
 
 if __name__ == "__main__":
+    import sys
+
+    import macpherson_gym  # noqa: F401  (registers the envs)
+
     DATA.mkdir(exist_ok=True)
-    for env_id in macpherson_gym._ENVS:
+    for env_id in ENV_IDS:
+        if _file(env_id).exists() and "--overwrite" not in sys.argv:
+            continue
         np.savez(_file(env_id), **_record(env_id))
         print("wrote", _file(env_id))

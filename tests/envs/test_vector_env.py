@@ -114,6 +114,8 @@ def test_make_vec_gives_the_native_env_with_gymnasium_conventions(env_id):
     n = 3
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # e.g. gymnasium's warning on missing autoreset metadata
+        # but its notice that a newer version of the id exists (v1 of the v0 envs)
+        warnings.filterwarnings("ignore", "(?s).*out of date", DeprecationWarning)
         vec = gym.make_vec(env_id, num_envs=n)
     assert isinstance(vec.unwrapped, SuspensionVectorEnv) and vec.num_envs == n
     assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP

@@ -16,7 +16,7 @@ N_ENVS, N_STEPS, DELAY = 3, 12, 2
 INTEG = sim.Integrator(dt=0.01, substeps=4)
 ACT = ActuatorConfig(force_limit_n=2000.0, time_constant_s=0.015)
 CHANNELS = (("body_acc_mps2", 2.0), ("suspension_travel_m", 0.05), ("dynamic_tyre_load_n", 500.0))
-WEIGHTS = dict(zip(TERMS, (1.0, 30.0, 0.0, 10.0, 0.5, 0.5), strict=True))
+WEIGHTS = dict(zip(TERMS, (1.0, 30.0, 0.0, 10.0, 0.5, 0.5, 20.0), strict=True))
 
 
 def _batch():
@@ -43,6 +43,7 @@ def _batch():
         "failure_travel_factor": 3.0,
         "failure_acc_mps2": 1e4,
         "preview_scale_m": 0.05,
+        "contact_load": 0.0,  # the dynamic tyre load as the model writes it (the spring part)
         **{f"col_{k}": v for k, v in cols.items()},
     }
     config = [float(values[name]) for name in sk.CONFIG]
@@ -97,6 +98,7 @@ def test_the_step_kernel_integrates_observes_and_rewards_the_seat_car():
             "travel": out["suspension_travel_m"] / params.travel_limit_m,
             "effort": a,
             "bump_stop": out["bump_stop_penetration_m"] / 0.01,
+            "contact_loss": (out["tyre_force_n"] <= 0.0).astype(float),  # 1 off the road
         }
         reward = -sum(WEIGHTS[t] * signals[t] ** 2 for t in TERMS)
         np.testing.assert_allclose(row[:, info + sk.INFO_REWARD], reward, rtol=1e-12)

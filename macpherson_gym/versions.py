@@ -1,0 +1,71 @@
+"""The registered env ids and what each version's defaults are, as plain data (light to import).
+
+``v0`` and ``v1`` differ in their defaults (the ``env_version`` option selects them:
+:data:`macpherson_gym.envs.defaults.VERSION_DEFAULTS`); v1 changes, for both envs:
+
+- the road: ISO 8608 classes A-D at fast FFT lengths (``fft_size="fast"``; the v0 synthesis
+  took FFTs of lengths with large prime factors, ~20x slower), and with probability 0.3 one
+  event of a kind drawn per episode from bumps, potholes, steps up and down and round-top humps
+  (``Mix.event_kinds``; sizes, lengths and places drawn per seed: see
+  :mod:`macpherson_gym.road_events`), so no policy can learn a fixed set of events;
+- the tyre load: ``tyre_load="contact"``: the dynamic tyre load is the vertical force the tyre
+  carries minus the static load (an airborne tyre carries none: the ratio is >= -1), and time
+  off the road is priced by its own reward term, ``contact_loss``;
+- the reward weights, calibrated on the v1 roads by the v0 rule (``benchmarks.calibrate_rewards``),
+  with ``contact_loss`` equal to ``handling`` (a step off the road costs the full static load's
+  handling term again); options such as ``reward_weights={"handling": 20}`` apply on top of the
+  version's weights.
+
+Tracks (:data:`TRACK_OPTIONS`, the evaluation's :data:`~macpherson_gym.evaluation.TRACKS`) are
+v1 plus a few opt-in options, each registered under its own id for clients that pass no env
+options (rl-zoo3): ``McPherson-v1`` is the ``ride`` track, ``McPhersonPreview-v1`` the
+``preview`` track, and likewise for QuarterCar.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["ENV_IDS", "ENV_VERSIONS", "TRACK_OPTIONS", "track_id", "env_options"]
+
+#: the env classes of each model (entry points) and their vector envs
+_ENTRY = {
+    "McPherson": ("macpherson_gym.envs.mcpherson:McPhersonEnv",
+                  "macpherson_gym.envs.vector_env:McPhersonVectorEnv"),
+    "QuarterCar": ("macpherson_gym.envs.quarter_car:QuarterCarEnv",
+                   "macpherson_gym.envs.vector_env:QuarterCarVectorEnv"),
+}  # fmt: skip
+
+#: the env versions: ``gym.make``'s ``env_version`` option selects a version's defaults
+#: (:data:`macpherson_gym.envs.defaults.VERSION_DEFAULTS`); a user's options apply on top
+ENV_VERSIONS = (0, 1)
+#: each track's options on top of v1 (the ride track is v1 itself)
+TRACK_OPTIONS: dict[str, dict[str, Any]] = {
+    "ride": {},
+    "preview": {"preview": 50},
+}
+
+
+def track_id(model: str, track: str) -> str:
+    """The registered id of a v1 track (``"McPherson"``, ``"preview"`` ->
+    ``"macpherson_gym/McPhersonPreview-v1"``; the ride track is the plain v1 id)."""
+    suffix = "" if track == "ride" else track.title().replace("_", "")
+    return f"macpherson_gym/{model}{suffix}-v1"
+
+
+def env_options(track: str) -> dict[str, Any]:
+    """The options (``gym.make`` kwargs) of a v1 track's env."""
+    return {"env_version": 1, **TRACK_OPTIONS[track]}
+
+
+#: every registered id: (entry point, vector entry point, options)
+ENV_IDS: dict[str, tuple[str, str, dict[str, Any]]] = {
+    f"macpherson_gym/{model}-v0": (*entry, {}) for model, entry in _ENTRY.items()
+}
+ENV_IDS.update(
+    {
+        track_id(model, track): (*entry, env_options(track))
+        for model, entry in _ENTRY.items()
+        for track in TRACK_OPTIONS
+    }
+)

@@ -10,6 +10,13 @@ distribution and seeded: ISO 8608 classes A-D at 10, 20 and 30 m/s (10 s, severa
 each, seeds from :data:`EVAL_SEED_BASE`, far from the small seeds training uses), the default
 events of the McPherson paper's validation (bumps and a pothole) and a step.
 
+Suite v1 is a set of tracks (:data:`TRACKS`, from :mod:`macpherson_gym.tracks`): each a v1 env
+with the track's options, scenarios that carry their own seeds, a reference baseline and a
+bound. ``evaluate(policy, "macpherson_gym/McPherson-v1", track="ride")`` scores a policy on
+one; its records add the contact-loss time and the actuator's energy
+(:func:`episode_metrics`). The v0 path (``scenarios=SUITE``, the default without ``track``)
+is unchanged.
+
 Examples
 --------
 >>> from macpherson_gym.evaluation import evaluate, SUITE
@@ -29,6 +36,7 @@ import numpy as np
 
 from . import metrics
 from .roads import ISO8608, Bump, Pothole, Road, Step
+from .tracks import TRACKS, Track, TrackScenario
 
 if TYPE_CHECKING:
     from .envs.suspension_env import SuspensionEnv
@@ -38,6 +46,9 @@ __all__ = [
     "SUITE",
     "SUITE_VERSION",
     "EVAL_SEED_BASE",
+    "TRACKS",
+    "Track",
+    "TrackScenario",
     "rollout",
     "policy_action",
     "episode_metrics",
@@ -136,8 +147,15 @@ def rollout(
     return out
 
 
-def episode_metrics(env: gym.Env, out: dict[str, np.ndarray], scenario: Scenario | None = None):
-    """Metrics of one rollout: :func:`metrics.summarize` plus cost and event responses."""
+def episode_metrics(
+    env: gym.Env, out: dict[str, np.ndarray], scenario: Scenario | TrackScenario | None = None
+):
+    """Metrics of one rollout: :func:`metrics.summarize` plus cost and event responses.
+
+    For a track's scenario (:class:`TrackScenario`) also ``contact_loss_fraction`` (share of
+    the steps with ``tyre_airborne`` = 1 [-]), ``energy_abs_j`` (sum of ``|F v| dt`` [J]) and
+    ``energy_positive_j`` (the work the actuator delivers, sum of ``max(F v, 0) dt`` [J]).
+    """
     p = cast("SuspensionEnv", env.unwrapped).params
     dt = float(out["dt"])
     result = metrics.summarize(
@@ -153,6 +171,9 @@ def episode_metrics(env: gym.Env, out: dict[str, np.ndarray], scenario: Scenario
     )
     result["cost"] = float(-np.mean(out["reward"]))
     result["failed"] = float(bool(str(out["failure"])))
+    if isinstance(scenario, TrackScenario):
+        result["contact_loss_fraction"] = float(np.mean(out["tyre_airborne"]))
+        result.update(metrics.actuator_energy(out["actuator_force_n"], out["strut_rate_mps"], dt))
     if scenario is not None and not scenario.random:
         t0 = getattr(scenario.road, "start_m", 0.0) / scenario.speed_mps
         disp = out["body_disp_m"]
@@ -170,11 +191,12 @@ def evaluate(
     *,
     policy_factory: Callable[[gym.Env], Any] | None = None,
     env_kwargs: dict[str, Any] | None = None,
-    scenarios: Sequence[Scenario] = SUITE,
-    n_seeds: int = 5,
+    scenarios: Sequence[Scenario | TrackScenario] | None = None,
+    n_seeds: int | None = None,
     on_episode: Callable[[str, int], None] | None = None,
+    track: str | None = None,
 ) -> list[dict[str, Any]]:
-    """Score a policy on the suite: one record of metrics per scenario and road seed.
+    """Score a policy on the v0 suite or on a v1 track: one record per scenario and seed.
 
     Parameters
     ----------
@@ -184,12 +206,18 @@ def evaluate(
         A registered env id.
     env_kwargs : dict, optional
         Further env options (e.g. ``params``, ``preview``, ``actuator``); road, speed and
-        duration come from the scenario.
-    scenarios : sequence of Scenario
-    n_seeds : int
-        Road seeds per random scenario (seeds ``EVAL_SEED_BASE + 1000 i + j``).
+        duration come from the scenario. With ``track`` they apply on top of its options.
+    scenarios : sequence of Scenario or of TrackScenario, optional
+        Default :data:`SUITE`, or the track's scenarios with ``track``.
+    n_seeds : int, optional
+        v0 scenarios: road seeds per random scenario (default 5; seeds
+        ``EVAL_SEED_BASE + 1000 i + j``, ``i`` the position in ``scenarios``). Track
+        scenarios: the first ``n_seeds`` of each scenario's own seeds (default all).
     on_episode : callable, optional
         Called with ``(scenario name, seed)`` after each episode (progress bars).
+    track : str, optional
+        A name in :data:`TRACKS`: its env options and (unless ``scenarios`` is given) its
+        scenarios. ``env_id`` must be a v1 id (``...-v1``).
 
     Returns
     -------
@@ -198,11 +226,17 @@ def evaluate(
     """
     if policy is not None and policy_factory is not None:
         raise ValueError("give policy or policy_factory, not both")
-    if n_seeds < 1:
+    if n_seeds is not None and n_seeds < 1:
         raise ValueError(f"n_seeds must be >= 1, got {n_seeds}")
+    options = dict(env_kwargs or {})
+    if track is not None:
+        spec = _track(track, env_id)
+        options = {**spec.env_options, **options}
+        scenarios = spec.scenarios if scenarios is None else scenarios
+    scenarios = SUITE if scenarios is None else scenarios
     records = []
     for i, sc in enumerate(scenarios):
-        kwargs = dict(env_kwargs or {}, road=sc.road, speed=sc.speed_mps, duration_s=sc.duration_s)
+        kwargs = dict(options, road=sc.road, speed=sc.speed_mps, duration_s=sc.duration_s)
         env = gym.make(env_id, **kwargs)
         agent = policy_factory(env) if policy_factory is not None else policy
         for j in _seeds(sc, i, n_seeds):
@@ -213,5 +247,16 @@ def evaluate(
     return records
 
 
-def _seeds(sc: Scenario, index: int, n_seeds: int) -> Iterable[int]:
-    return [EVAL_SEED_BASE + 1000 * index + j for j in range(n_seeds if sc.random else 1)]
+def _track(name: str, env_id: str) -> Track:
+    if name not in TRACKS:
+        raise ValueError(f"track must be one of {sorted(TRACKS)}, got {name!r}")
+    if not env_id.endswith("-v1"):
+        raise ValueError(f"a track runs on a v1 env id (...-v1), got {env_id!r}")
+    return TRACKS[name]
+
+
+def _seeds(sc: Scenario | TrackScenario, index: int, n_seeds: int | None) -> Iterable[int]:
+    if isinstance(sc, TrackScenario):
+        return sc.seeds[:n_seeds]
+    n = 5 if n_seeds is None else n_seeds
+    return [EVAL_SEED_BASE + 1000 * index + j for j in range(n if sc.random else 1)]

@@ -47,6 +47,7 @@ __all__ = [
     "travel_peak",
     "force_rms",
     "actuator_power",
+    "actuator_energy",
     "Peak",
     "peak",
     "settling_time",
@@ -174,6 +175,31 @@ def actuator_power(force_n: ArrayLike, strut_rate_mps: ArrayLike) -> dict[str, M
         "power_mean_abs_w": as_metric(np.mean(np.abs(power), axis=-1)),
         "power_rms_w": as_metric(np.sqrt(np.mean(power**2, axis=-1))),
         "power_mean_w": as_metric(np.mean(power, axis=-1)),
+    }
+
+
+def actuator_energy(force_n: ArrayLike, strut_rate_mps: ArrayLike, dt: float) -> dict[str, Metric]:
+    """Energy of the actuator over an episode, from ``P(t) = force * strut extension rate``.
+
+    Parameters
+    ----------
+    force_n, strut_rate_mps : array_like, shape (..., n_samples)
+        Actuator force [N] (positive in extension) and strut extension rate [m/s].
+    dt : float
+        Sample period [s], > 0.
+
+    Returns
+    -------
+    dict
+        ``energy_abs_j``: ``sum |P| dt`` [J] (energy throughput, what a hydraulic supply
+        handles); ``energy_positive_j``: ``sum max(P, 0) dt`` [J] (the work delivered to the
+        suspension, what an ideal regenerative actuator draws).
+    """
+    _check_dt(dt)
+    power = as_signal("force_n", force_n) * as_signal("strut_rate_mps", strut_rate_mps)
+    return {
+        "energy_abs_j": as_metric(np.sum(np.abs(power), axis=-1) * dt),
+        "energy_positive_j": as_metric(np.sum(np.maximum(power, 0.0), axis=-1) * dt),
     }
 
 

@@ -11,6 +11,10 @@ The passive and LQR costs of every suite episode are stored with the library
 :func:`suite_cost` and :func:`suite_score` normalise a policy's records without running the
 baselines.
 
+A v1 track (:data:`macpherson_gym.tracks.TRACKS`) is scored by :func:`track_scores`: 0 for
+passive, 1 for the track's reference baseline, from the mean over scenarios of the cost ratio
+to passive, for its ISO cells and its event scenarios separately and together.
+
 Examples
 --------
 >>> from macpherson_gym.scoring import reference_costs, suite_score
@@ -33,6 +37,7 @@ import numpy as np
 from scipy import stats
 
 from .evaluation import SUITE_VERSION
+from .tracks import TRACKS
 
 __all__ = [
     "mean_ci",
@@ -44,6 +49,7 @@ __all__ = [
     "reference_costs",
     "suite_cost",
     "suite_score",
+    "track_scores",
 ]
 
 REFERENCE_COSTS_FILE = pathlib.Path(__file__).resolve().parent / "data" / "reference_costs.json"
@@ -216,3 +222,76 @@ def _as_records(costs: Mapping[str, Mapping[int, float]]) -> list[dict[str, Any]
         for sc, seeds in costs.items()
         for s, c in seeds.items()
     ]
+
+
+#: the scenario groups a track is scored on
+TRACK_GROUPS = ("iso", "event", "all")
+
+
+def _group_ratios(records: Records, passive: Records, names: Sequence[str]) -> np.ndarray:
+    """Seed-paired cost ratios to passive, ``(n_scenarios, n_seeds)`` (the scenarios' seeds in
+    their order), over the scenarios ``names``."""
+    ratios = ratio_to(records, passive, "cost")
+    missing = [n for n in names if n not in ratios]
+    if missing:
+        raise ValueError(f"records lack the scenarios {missing[:3]}")
+    rows = [ratios[n] for n in names]
+    if len({len(r) for r in rows}) != 1:
+        raise ValueError("every scenario of a group needs the same number of seeds")
+    return np.asarray(rows, dtype=float)
+
+
+def track_scores(
+    results: Mapping[str, Records], track: str, baseline: str = "passive"
+) -> dict[str, dict[str, float]]:
+    """Cost ratios and normalised scores of every controller on a v1 track.
+
+    Parameters
+    ----------
+    results : mapping
+        ``{controller: records}`` (from :func:`~.evaluation.evaluate` with ``track``), holding
+        ``baseline`` and the track's reference (``TRACKS[track].reference``), all on the same
+        seeds.
+    track : str
+        A name in :data:`~macpherson_gym.tracks.TRACKS`.
+
+    Returns
+    -------
+    dict
+        Per controller, for each group ``g`` of :data:`TRACK_GROUPS` (``iso``: the ISO 8608
+        cells, ``event``: the event scenarios, ``all``: every scenario, each weighing the same):
+        ``<g>_cost_ratio`` (mean over the group's scenarios of the mean seed-paired cost ratio
+        to passive [-]), ``<g>_cost_ratio_ci`` (95 % half-width over seed replicates: the
+        group's mean over scenarios of seed ``j``; for ``all``, the root sum of the groups'
+        weighted squares) and ``<g>_score`` = ``(1 - ratio) / (1 - ratio of the reference)``:
+        exactly 0 for passive and 1 for the reference. Groups without scenarios in the records
+        are left out.
+    """
+    spec = TRACKS[track]
+    if baseline not in results or spec.reference not in results:
+        raise ValueError(f"results must hold {baseline!r} and the reference {spec.reference!r}")
+    present = {r["scenario"] for r in results[baseline]}
+    groups = {
+        g: [sc.name for sc in spec.of_kind(g) if sc.name in present] for g in ("iso", "event")
+    }
+    groups = {g: names for g, names in groups.items() if names}
+    n_all = sum(len(v) for v in groups.values())
+    out: dict[str, dict[str, float]] = {}
+    for name, recs in results.items():
+        row: dict[str, float] = {}
+        sq = 0.0
+        for g, names in groups.items():
+            r = _group_ratios(recs, results[baseline], names)
+            row[f"{g}_cost_ratio"] = float(r.mean())
+            row[f"{g}_cost_ratio_ci"] = mean_ci(list(r.mean(axis=0)))[1]
+            sq += (len(names) / n_all * row[f"{g}_cost_ratio_ci"]) ** 2
+        row["all_cost_ratio"] = float(
+            sum(len(v) * row[f"{g}_cost_ratio"] for g, v in groups.items()) / n_all
+        )
+        row["all_cost_ratio_ci"] = float(np.sqrt(sq))
+        out[name] = row
+    ref = out[spec.reference]
+    for row in out.values():
+        for g in (*groups, "all"):
+            row[f"{g}_score"] = (1.0 - row[f"{g}_cost_ratio"]) / (1.0 - ref[f"{g}_cost_ratio"])
+    return out

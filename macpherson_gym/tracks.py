@@ -1,0 +1,193 @@
+"""The tracks of suite v1: each a task (env options), its scenarios with their seeds, a
+reference baseline and a bound.
+
+A track is the frame a result is reported in: the v1 env with the track's options
+(:data:`macpherson_gym.versions.TRACK_OPTIONS` on top of ``env_version=1``, valid for
+``gym.make`` of both v1 models; each track is also a registered id,
+:func:`~macpherson_gym.versions.track_id`), the scenarios it is scored on, the
+``agents.make`` name of its reference baseline (score 1; passive scores 0) and how its bound is
+computed. :data:`TRACKS` is versioned: :data:`TRACKS_VERSION` changes whenever a scenario, a
+seed or an option changes, and a test pins :func:`definition_hash`.
+
+Scenarios (both tracks, :data:`TRACK_SCENARIOS`):
+
+- ``ISO-<class>@<speed>``: ISO 8608 classes A-D at 10, 20 and 30 m/s, 10 s, fast FFT lengths,
+  5 road seeds each (the v1 env's synthesis);
+- ``event-<kind>@10``: one event of each v1 kind (bump, pothole, step up, step down, round-top
+  hump) on a class A road at 10 m/s for 5 s, 10 seeds each; the event's size, length and place
+  are drawn per seed from the v1 distributions (:mod:`macpherson_gym.road_events`), so no
+  controller can learn them.
+
+A scenario's seeds are part of its definition (:attr:`TrackScenario.seeds`, from its own
+``code``), never of its position in a caller's list.
+
+Examples
+--------
+>>> from macpherson_gym.tracks import TRACKS
+>>> t = TRACKS["ride"]
+>>> t.reference, len(t.scenarios), t.scenarios[0].name, t.scenarios[0].seeds[:2]
+('lqr', 17, 'ISO-A@10', (2000000, 2000001))
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
+
+from .road_spec import road_to_spec
+from .roads import ISO8608, Mix, Road
+from .versions import TRACK_OPTIONS, env_options
+
+__all__ = [
+    "TrackScenario",
+    "Track",
+    "TRACKS",
+    "TRACKS_VERSION",
+    "TRACK_SCENARIOS",
+    "TRACK_SEED_BASE",
+    "definition_hash",
+]
+
+TRACKS_VERSION = "tracks-v1"
+#: first seed of the track scenarios (far from training's small seeds and from suite v0's
+#: ``EVAL_SEED_BASE`` = 1 000 000 + 1000 i + j)
+TRACK_SEED_BASE = 2_000_000
+ISO_SEEDS = 5  # road seeds per ISO cell
+EVENT_SEEDS = 10  # draws per event kind
+EVENT_KINDS = ("bump", "pothole", "step_up", "step_down", "hump")  # the v1 env's kinds
+EVENT_SPEED_MPS = 10.0  # [m/s]
+EVENT_DURATION_S = 5.0  # [s]
+ISO_DURATION_S = 10.0  # [s]
+
+
+@dataclass(frozen=True)
+class TrackScenario:
+    """One scenario of a track: a road (distribution) at a speed, and the seeds it is run on.
+
+    The seed draws the road's realisation (ISO phases; an event's kind, size, length and
+    place), so every seed is a different road of the same distribution.
+    """
+
+    name: str
+    road: Road
+    speed_mps: float  # [m/s]
+    duration_s: float  # [s]
+    seeds: tuple[int, ...]  # the env's reset seeds, part of the definition
+    kind: str  # "iso" (ISO 8608 cell) or "event" (an event drawn per seed)
+
+    #: evaluated over seeds (event responses are not timed: their place is drawn)
+    random = True
+    final_height_m = None
+
+    @property
+    def road_class(self) -> str | None:
+        """The ISO 8608 class of an ISO cell, else None."""
+        return self.road.road_class if isinstance(self.road, ISO8608) else None
+
+
+@dataclass(frozen=True)
+class Track:
+    """A track: env options, scenarios, reference baseline and bound (see the module doc)."""
+
+    name: str
+    env_options: Mapping[str, Any]  # gym.make kwargs on top of the v1 id (env_version=1, ...)
+    scenarios: tuple[TrackScenario, ...]
+    reference: str  # agents.make name of the baseline that scores 1
+    bound: str  # what bounds the track's ISO cells and how it is computed
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "env_options", MappingProxyType(dict(self.env_options)))
+
+    def scenario(self, name: str) -> TrackScenario:
+        """The scenario called ``name``."""
+        for sc in self.scenarios:
+            if sc.name == name:
+                return sc
+        raise ValueError(f"track {self.name!r} has no scenario {name!r}")
+
+    def of_kind(self, kind: str) -> tuple[TrackScenario, ...]:
+        """The scenarios of one kind (``"iso"`` or ``"event"``)."""
+        return tuple(sc for sc in self.scenarios if sc.kind == kind)
+
+
+def _seeds(code: int, n: int) -> tuple[int, ...]:
+    return tuple(TRACK_SEED_BASE + 1000 * code + j for j in range(n))
+
+
+def _scenarios() -> tuple[TrackScenario, ...]:
+    iso = [
+        TrackScenario(f"ISO-{c}@{v}", ISO8608(c, fft_size="fast"), float(v), ISO_DURATION_S,
+                      _seeds(3 * ci + vi, ISO_SEEDS), "iso")
+        for ci, c in enumerate("ABCD")
+        for vi, v in enumerate((10, 20, 30))
+    ]  # fmt: skip
+    events = [
+        TrackScenario(
+            f"event-{kind}@{EVENT_SPEED_MPS:g}",
+            Mix(("A",), event_probability=1.0, event_kinds=(kind,), fft_size="fast"),
+            EVENT_SPEED_MPS,
+            EVENT_DURATION_S,
+            _seeds(100 + k, EVENT_SEEDS),
+            "event",
+        )
+        for k, kind in enumerate(EVENT_KINDS)
+    ]
+    return tuple(iso + events)
+
+
+TRACK_SCENARIOS: tuple[TrackScenario, ...] = _scenarios()
+
+#: the bounds' descriptions (computed by ``benchmarks.compare_bounds``: the library core does
+#: not import the baselines)
+RIDE_BOUND = (
+    "lqr_h2: the H2 (stationary expected) cost of the LQR gain on the linear model under white "
+    "road velocity of each ISO cell's intensity (agents.h2.expected_cost); LQR is optimal there"
+)
+PREVIEW_BOUND = (
+    "preview_h2: the infinite-preview H2 cost when agents.h2 provides it, else the finite-preview "
+    "H2 cost of lqr_preview at the track's horizon (50 steps, 0.5 s)"
+)
+
+TRACKS: dict[str, Track] = {
+    "ride": Track("ride", env_options("ride"), TRACK_SCENARIOS, "lqr", RIDE_BOUND),
+    "preview": Track("preview", env_options("preview"), TRACK_SCENARIOS, "lqr_preview",
+                     PREVIEW_BOUND),
+}  # fmt: skip
+assert set(TRACKS) == set(TRACK_OPTIONS)
+
+
+def definition(tracks: dict[str, Track] | None = None) -> dict[str, Any]:
+    """The track definitions as plain JSON data (what :func:`definition_hash` hashes)."""
+    tracks = TRACKS if tracks is None else tracks
+    return {
+        "version": TRACKS_VERSION,
+        "tracks": {
+            name: {
+                "env_options": dict(t.env_options),
+                "reference": t.reference,
+                "bound": t.bound,
+                "scenarios": [
+                    {
+                        "name": sc.name,
+                        "road": road_to_spec(sc.road),
+                        "speed_mps": sc.speed_mps,
+                        "duration_s": sc.duration_s,
+                        "seeds": list(sc.seeds),
+                        "kind": sc.kind,
+                    }
+                    for sc in t.scenarios
+                ],  # fmt: skip
+            }
+            for name, t in tracks.items()
+        },
+    }
+
+
+def definition_hash(tracks: dict[str, Track] | None = None) -> str:
+    """SHA-256 (hex) of :func:`definition` as canonical JSON (sorted keys)."""
+    text = json.dumps(definition(tracks), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()

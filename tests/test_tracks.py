@@ -1,0 +1,99 @@
+"""The v1 tracks: pinned definitions, seeds owned by scenarios, env options, scores per track."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from macpherson_gym import agents
+from macpherson_gym.evaluation import SUITE, TRACKS, evaluate
+from macpherson_gym.scoring import reference_costs, track_scores
+from macpherson_gym.tracks import TRACKS_VERSION, definition_hash
+from macpherson_gym.versions import TRACK_OPTIONS, track_id
+
+QC1 = "macpherson_gym/QuarterCar-v1"
+
+#: a change of any scenario, seed, option, reference or bound changes the hash: bump
+#: TRACKS_VERSION with it (and rerun python -m benchmarks.compare)
+PINNED = ("tracks-v1", "df97bcd0be7d420b21475040bddfb7b1005b5404fd4788077864e28964de333d")
+
+
+def test_the_track_definitions_are_pinned_with_their_version():
+    assert (TRACKS_VERSION, definition_hash()) == PINNED
+
+
+def test_a_changed_scenario_changes_the_hash():
+    import dataclasses
+
+    ride = TRACKS["ride"]
+    sc = dataclasses.replace(ride.scenarios[0], seeds=ride.scenarios[0].seeds[:-1])
+    changed = dict(TRACKS, ride=dataclasses.replace(ride, scenarios=(sc, *ride.scenarios[1:])))
+    assert definition_hash(changed) != definition_hash()
+
+
+def test_tracks_cover_the_options_and_name_their_reference():
+    assert set(TRACKS) == set(TRACK_OPTIONS)
+    assert TRACKS["ride"].reference == "lqr" and TRACKS["preview"].reference == "lqr_preview"
+    for t in TRACKS.values():
+        assert t.env_options == {"env_version": 1, **TRACK_OPTIONS[t.name]}
+        assert {sc.kind for sc in t.scenarios} == {"iso", "event"}
+        assert len(t.of_kind("iso")) == 12 and len(t.of_kind("event")) == 5
+        seeds = [s for sc in t.scenarios for s in sc.seeds]
+        assert len(seeds) == len(set(seeds))  # no two episodes share a seed
+        for model in ("QuarterCar", "McPherson"):  # valid for both v1 models
+            env = gym.make(f"macpherson_gym/{model}-v1", **t.env_options)
+            assert env.unwrapped.config == gym.make(track_id(model, t.name)).unwrapped.config
+
+
+def test_seeds_belong_to_the_scenario_not_to_its_place_in_the_list():
+    sc = TRACKS["ride"].scenarios
+    picked = [sc[13], sc[7]]
+    recs = evaluate(None, QC1, track="ride", scenarios=picked, n_seeds=2)
+    assert [(r["scenario"], r["seed"]) for r in recs] == [
+        (s.name, j) for s in picked for j in s.seeds[:2]
+    ]
+    assert {"contact_loss_fraction", "energy_abs_j", "energy_positive_j"} <= set(recs[0])
+    with pytest.raises(ValueError, match="v1"):
+        evaluate(None, "macpherson_gym/QuarterCar-v0", track="ride")
+    with pytest.raises(ValueError, match="track"):
+        evaluate(None, QC1, track="harsh")
+
+
+def test_the_v0_path_is_unchanged():
+    recs = evaluate(None, "macpherson_gym/QuarterCar-v0", scenarios=SUITE[:1], n_seeds=2)
+    stored = reference_costs("macpherson_gym/QuarterCar-v0", "passive")[SUITE[0].name]
+    assert [r["cost"] for r in recs] == [stored[r["seed"]] for r in recs]
+    assert "contact_loss_fraction" not in recs[0]
+
+
+@pytest.mark.parametrize("track", sorted(TRACKS))
+def test_passive_scores_0_and_the_reference_1_by_construction(track):
+    rng = np.random.default_rng(0)
+    ref = TRACKS[track].reference
+    results: dict[str, list] = {"passive": [], ref: [], "other": []}
+    for sc in TRACKS[track].scenarios:
+        for s in sc.seeds:
+            base = rng.uniform(0.1, 10.0)
+            for name, f in (("passive", 1.0), (ref, rng.uniform(0.5, 0.9)), ("other", 1.1)):
+                results[name].append({"scenario": sc.name, "seed": s, "cost": base * f})
+    scores = track_scores(results, track)
+    for g in ("iso", "event", "all"):
+        assert scores["passive"][f"{g}_score"] == 0.0 and scores[ref][f"{g}_score"] == 1.0
+        assert scores["other"][f"{g}_score"] < 0.0
+
+
+def test_a_blend_of_passive_and_lqr_scores_between_them():
+    track = TRACKS["ride"]
+    picked = [track.scenario("ISO-C@20"), track.scenario("event-bump@10")]
+
+    def blend(env):
+        lqr = agents.make("lqr", env)
+        return lambda obs: 0.5 * lqr.predict(obs)[0]  # half passive (0), half LQR's action
+
+    results = {
+        name: evaluate(None, QC1, track="ride", scenarios=picked, n_seeds=2, policy_factory=f)
+        for name, f in (("passive", lambda env: None), ("lqr", lambda e: agents.make("lqr", e)),
+                        ("blend", blend))
+    }  # fmt: skip
+    scores = track_scores(results, "ride")["blend"]
+    for g in ("iso", "event", "all"):
+        assert 0.0 < scores[f"{g}_score"] < 1.0, (g, scores)

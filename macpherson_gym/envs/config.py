@@ -36,7 +36,7 @@ from ..road_spec import road_from_spec, road_to_spec
 from ..roads import check_grid
 from .checks import check_randomize, check_speed
 from .defaults import ENV_MODELS, VERSION_DEFAULTS, ModelEntry
-from .observation import channels, observation_names
+from .observation import channels, check_preview, observation_names
 
 __all__ = [
     "EnvConfig",
@@ -70,6 +70,10 @@ INFO_KEYS = (
     "road_height_m",
     "tyre_airborne",
 )
+
+
+#: keys a stored config may lack (added after CONFIG_VERSION 1: their defaults apply)
+OPTIONAL_KEYS = ("preview_signal", "preview_spacing")
 
 
 def _set(obj: Any, name: str, value: Any) -> None:
@@ -108,6 +112,8 @@ class EnvConfig:
     actuator: Any = None
     observation: str = "state"
     preview: int = 0
+    preview_signal: str = "height"
+    preview_spacing: int = 1
     sensor_noise: float = 0.0
     reward_weights: Any = None
     randomize: Any = ()
@@ -138,10 +144,9 @@ class EnvConfig:
         _set(self, "duration_s", float(self.duration_s))
         _set(self, "actuator", make_actuator(self.actuator))
         check_choice("observation", self.observation, OBSERVATIONS)
-        if not isinstance(self.preview, (int, np.integer)) or isinstance(self.preview, bool):
-            raise ValueError(f"preview must be an integer in [0, 1000], got {self.preview!r}")
-        check_range("preview", self.preview, 0, 1000)
+        check_preview(self.preview, self.preview_signal, self.preview_spacing)
         _set(self, "preview", int(self.preview))
+        _set(self, "preview_spacing", int(self.preview_spacing))
         check_range("sensor_noise", self.sensor_noise, 0.0, 10.0)
         if self.sensor_noise and self.observation != "sensors":
             raise ValueError(
@@ -162,11 +167,12 @@ class EnvConfig:
         if self.tyre_load is None:
             _set(self, "tyre_load", version["tyre_load"])
         check_choice("tyre_load", self.tyre_load, TYRE_LOADS)
-        n_grid = sim.road_grid_points(integrator, self.max_steps, self.preview)
+        n_grid = sim.road_grid_points(integrator, self.max_steps, self.preview_steps)
         if n_grid > MAX_ROAD_POINTS:
             raise ValueError(
-                f"duration_s, dt, substeps and preview give a road grid of {n_grid} points an "
-                f"episode, more than the {MAX_ROAD_POINTS} allowed (raise dt or shorten duration_s)"
+                f"duration_s, dt, substeps and preview (x spacing) give a road grid of {n_grid} "
+                f"points an episode, more than the {MAX_ROAD_POINTS} allowed (raise dt or shorten "
+                "duration_s)"
             )
         check_grid(self.road, 0.5 * self.speed[0] * integrator.h, n_grid)
 
@@ -192,6 +198,11 @@ class EnvConfig:
         """Control steps of an episode on an endless road."""
         return int(round(self.duration_s / self.dt))
 
+    @property
+    def preview_steps(self) -> int:
+        """The preview's horizon [control steps]: ``preview * preview_spacing``."""
+        return self.preview * self.preview_spacing
+
     @cached_property
     def channels(self) -> tuple[tuple[str, float], ...]:
         """Observation channels ``(output name, scale)`` (:func:`.observation.channels`)."""
@@ -201,7 +212,8 @@ class EnvConfig:
     @cached_property
     def observation_names(self) -> tuple[str, ...]:
         """Names of the observation's elements, in order."""
-        return observation_names(self.channels, self.actuator.delay_steps, self.preview)
+        delay, signal = self.actuator.delay_steps, self.preview_signal
+        return observation_names(self.channels, delay, self.preview, signal, self.preview_spacing)
 
     @cached_property
     def info_keys(self) -> tuple[str, ...]:
@@ -226,26 +238,16 @@ class EnvConfig:
         """The config as JSON-serialisable plain data, with ``"version"``
         (:data:`CONFIG_VERSION`)."""
         params = self.params
-        return {
-            "version": CONFIG_VERSION,
-            "model": self.model,
+        converted = {
             "params": {f.name: _plain(getattr(params, f.name)) for f in _init_fields(params)},
             "road": road_to_spec(self.road),
             "speed": list(self.speed),
-            "dt": self.dt,
-            "substeps": self.substeps,
-            "duration_s": self.duration_s,
             "actuator": dataclasses.asdict(self.actuator),
-            "observation": self.observation,
-            "preview": self.preview,
-            "sensor_noise": self.sensor_noise,
             "reward_weights": self.reward_weights.as_dict(),
             "randomize": {name: list(r) for name, r in self.randomize},
-            "render_mode": self.render_mode,
-            "info_loads": self.info_loads,
-            "tyre_load": self.tyre_load,
-            "env_version": self.env_version,
-        }
+        }  # the other fields are plain data already
+        plain = {f.name: converted.get(f.name, getattr(self, f.name)) for f in _init_fields(self)}
+        return {"version": CONFIG_VERSION, **plain}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> EnvConfig:
@@ -264,7 +266,7 @@ class EnvConfig:
             )
         keys = ("version", *(f.name for f in dataclasses.fields(cls) if f.init))
         reject_unknown("env config key", data, keys)
-        missing = sorted(set(keys) - set(data))
+        missing = sorted(set(keys) - set(data) - set(OPTIONAL_KEYS))
         if missing:
             raise ValueError(f"env config lacks the keys {missing}")
         values = {k: v for k, v in data.items() if k != "version"}

@@ -20,7 +20,7 @@ from ..rewards import TERMS
 from ..road_spec import road_from_spec
 from . import step_kernel
 from .checks import check_speed
-from .observation import PREVIEW_SCALE_M
+from .observation import preview_divisor_m
 
 if TYPE_CHECKING:
     from .config import EnvConfig
@@ -41,6 +41,7 @@ def info_columns(keys: tuple[str, ...]) -> list[int]:
 def _kernel_config(config: EnvConfig, columns: dict[str, int]) -> np.ndarray:
     """The kernel's ``config`` vector (layout ``step_kernel.CONFIG``) of an env config."""
     act, integ, w = config.actuator, config.integrator, config.reward_weights
+    spacing = config.preview_spacing
     values = {
         "model": config.model_module.MODEL_ID,
         "h": integ.h,
@@ -55,8 +56,10 @@ def _kernel_config(config: EnvConfig, columns: dict[str, int]) -> np.ndarray:
         "w_failure": w.failure,
         "failure_travel_factor": FAILURE_TRAVEL_FACTOR,
         "failure_acc_mps2": FAILURE_ACC_MPS2,
-        "preview_scale_m": PREVIEW_SCALE_M,
+        "preview_scale_m": preview_divisor_m(config.preview_signal, spacing, integ.dt),
         "contact_load": float(config.tyre_load == "contact"),
+        "preview_spacing": spacing,
+        "preview_chain": float(config.preview_signal == "velocity"),
         **{f"col_{name}": column for name, column in columns.items()},
     }
     values.update({f"w_{name}": getattr(w, name) for name in TERMS})
@@ -116,7 +119,7 @@ class EpisodeBatch:
         n_params, n_obs = config.params.packed.shape[-1], len(config.observation_names)
         columns = {"params": n_state, "action": n_state + n_params}
         columns.update({"obs": columns["action"] + 1, "info": columns["action"] + 1 + n_obs})
-        n_grid = sim.road_grid_points(config.integrator, config.max_steps, config.preview)
+        n_grid = sim.road_grid_points(config.integrator, config.max_steps, config.preview_steps)
         _check_road_size(n, n_grid, np.dtype(road_dtype).itemsize)
         self.floats = np.zeros((n, columns["info"] + step_kernel.N_INFO))
         self.ints = np.zeros((n, step_kernel.N_INTS), dtype=np.int64)
@@ -171,7 +174,7 @@ class EpisodeBatch:
         nominal = config.params
         scaled = {k: getattr(nominal, k) * rng.uniform(*r) for k, r in config.randomize}
         params = nominal.replace(**scaled) if scaled else nominal
-        integ, n_steps, preview = config.integrator, config.max_steps, config.preview
+        integ, n_steps, preview = config.integrator, config.max_steps, config.preview_steps
         if np.isfinite(road.length_m):
             n_steps = min(n_steps, int(road.length_m / (speed * integ.dt)) - preview)
             if n_steps < 1:

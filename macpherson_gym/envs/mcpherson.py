@@ -48,8 +48,10 @@ class McPhersonEnv(SuspensionEnv):
     With ``observation="sensors"``: chassis acceleration [m/s^2] / 1, suspension travel /
     travel limit, travel rate [m/s] / 1, each plus Gaussian noise of std ``sensor_noise`` (in
     scaled units). Then, with a delay of ``d`` steps, the ``d`` buffered actions (oldest
-    first); then, with ``preview=K``, the road heights 1..K control steps of travel ahead of
-    the tyre (spacing ``speed * dt``) relative to the height under it, divided by 0.05 m.
+    first); then, with ``preview=K``, the road heights ``s, 2s, ..., Ks`` control steps of
+    travel ahead of the tyre (``s = preview_spacing``, default 1) relative to the height under
+    it, divided by 0.05 m; or, with ``preview_signal="velocity"``, the road's mean vertical
+    velocity over each of those K segments, divided by 1 m/s (as in ``QuarterCarEnv``).
 
     ## Rewards
     Reward = -(sum of weighted terms), each in ``info["reward_terms"]`` (as negative

@@ -42,8 +42,13 @@ class QuarterCarEnv(SuspensionEnv):
     With ``observation="sensors"``: body acceleration [m/s^2] / 1, suspension travel / travel
     limit, travel rate [m/s] / 1, each plus Gaussian noise of std ``sensor_noise`` (in scaled
     units). Then, with a delay of ``d`` steps, the ``d`` buffered actions (oldest first); then,
-    with ``preview=K``, the road heights 1..K control steps of travel ahead of the tyre
-    (spacing ``speed * dt``) relative to the height under the tyre, divided by 0.05 m.
+    with ``preview=K``, the road heights ``s, 2s, ..., Ks`` control steps of travel ahead of
+    the tyre (``s = preview_spacing``, default 1: spacing ``speed * dt``) relative to the height
+    under the tyre, divided by 0.05 m (names ``preview_<n>``, ``n`` steps ahead); or, with
+    ``preview_signal="velocity"``, the road's mean vertical velocity over each of those K
+    segments (their height difference over ``s * dt``) divided by 1 m/s (names
+    ``preview_velocity_<m>_<n>``, the segment from ``m`` to ``n`` steps ahead): on ISO 8608
+    roads these are white and equally spread.
 
     ## Rewards
     Reward = -(sum of weighted terms), each in ``info["reward_terms"]`` (as negative
@@ -107,6 +112,8 @@ class QuarterCarEnv(SuspensionEnv):
     | ``actuator``       | ``ActuatorConfig()``| config, dict of its fields, or ``"semi_active"``|
     | ``observation``    | ``"state"``         | ``"state"`` or ``"sensors"``                    |
     | ``preview``        | 0                   | road heights observed ahead [control steps]     |
+    | ``preview_signal`` | ``"height"``        | ``"height"`` or ``"velocity"`` (see above)      |
+    | ``preview_spacing``| 1                   | control steps between preview points            |
     | ``sensor_noise``   | 0                   | sensor noise std (scaled units), ``"sensors"``  |
     | ``reward_weights`` | None                | ``RewardWeights`` or a dict of overrides        |
     | ``randomize``      | None                | ``{"ms": (0.9, 1.3), ...}``: per-episode factors|

@@ -99,7 +99,7 @@ CONFIG = (
     + ("preview", "points_per_step", "n_channels")
     + tuple(f"w_{term}" for term in TERMS)
     + ("w_failure", "failure_travel_factor", "failure_acc_mps2", "preview_scale_m")
-    + ("contact_load",)
+    + ("contact_load", "preview_spacing", "preview_chain")
     + ("col_params", "col_action", "col_obs", "col_info")
 )
 C_MODEL, C_H, C_SUBSTEPS = CONFIG.index("model"), CONFIG.index("h"), CONFIG.index("substeps")
@@ -113,7 +113,9 @@ C_TRAVEL_FACTOR, C_ACC_LIMIT = (
     CONFIG.index("failure_travel_factor"),
     CONFIG.index("failure_acc_mps2"),
 )
-C_PREVIEW_SCALE = CONFIG.index("preview_scale_m")
+C_PREVIEW_SCALE = CONFIG.index("preview_scale_m")  # [m] each entry's divisor
+#: control steps between preview points; chain 1: each entry from the previous point, not here
+C_PREVIEW_SPACING, C_PREVIEW_CHAIN = CONFIG.index("preview_spacing"), CONFIG.index("preview_chain")
 C_CONTACT_LOAD = CONFIG.index("contact_load")  # 1: dynamic tyre load from the tyre force
 C_PARAMS, C_ACTION = CONFIG.index("col_params"), CONFIG.index("col_action")
 C_OBS, C_INFO = CONFIG.index("col_obs"), CONFIG.index("col_info")
@@ -161,9 +163,13 @@ def _observe(config, floats, i, road, grid, n_full):
         floats[i, obs + j] = floats[i, out + channel] / config[N_CONFIG + j]
     for j in range(delay):
         floats[i, obs + n_ch + j] = floats[i, n_full + j]
-    here, pps, scale = road[i, 0, grid], int(config[C_PPS]), config[C_PREVIEW_SCALE]
+    here, scale, chain = road[i, 0, grid], config[C_PREVIEW_SCALE], config[C_PREVIEW_CHAIN] > 0
+    stride = int(config[C_PPS]) * int(config[C_PREVIEW_SPACING])  # grid points between points
     for j in range(preview):
-        floats[i, obs + n_ch + delay + j] = (road[i, 0, grid + (j + 1) * pps] - here) / scale
+        ahead = road[i, 0, grid + (j + 1) * stride]
+        floats[i, obs + n_ch + delay + j] = (ahead - here) / scale
+        if chain:
+            here = ahead
 
 
 @jit(inline=True)

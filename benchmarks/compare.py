@@ -1,11 +1,14 @@
 """The controller comparison: passive, optimised passive, skyhook family, LQR, preview LQR, RL.
 
-``python -m benchmarks.compare`` evaluates every controller on the versioned evaluation suite
-(:mod:`macpherson_gym.evaluation`) for both envs, prints the summary table and writes
-``results/compare/`` (``summary.md``, ``scenarios.csv``, ``pareto.png``, ``bump.png``). Ratios
-are to default passive on the same road seeds; the normalised score is 0 for passive and 1 for
-LQR; intervals are 95 % over road seeds. RL policies are evaluated when shipped in
-``agents/policies/`` and skipped with a message otherwise. ``--quick`` is a small version for CI.
+``python -m benchmarks.compare`` runs suite v1 (every track of ``macpherson_gym.tracks``, or
+``--track NAME``; :mod:`benchmarks.compare_v1`, ``results/compare-v1/``).
+``python -m benchmarks.compare --suite v0`` evaluates every controller on the versioned
+evaluation suite (:mod:`macpherson_gym.evaluation`) for both envs, prints the summary table
+and writes ``results/compare/`` (``summary.md``, ``scenarios.csv``, ``pareto.png``,
+``bump.png``). Ratios are to default passive on the same road seeds; the normalised score is 0
+for passive and 1 for LQR; intervals are 95 % over road seeds. RL policies are evaluated when
+shipped in ``agents/policies/`` and skipped with a message otherwise. ``--quick`` is a small
+version for CI.
 
 Only the full default run writes ``results/compare/`` (the committed results). A partial run,
 any option that changes what is computed (``--quick``, ``--envs``, ``--seeds``,
@@ -21,6 +24,7 @@ import argparse
 import functools
 import os
 import pathlib
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -42,6 +46,7 @@ from macpherson_gym import agents
 from macpherson_gym.evaluation import SUITE
 from macpherson_gym.scoring import ratio_to
 
+SUITES = ("v0", "v1")  # --suite: v1 (the default, benchmarks.compare_v1) or v0 (this module)
 ENV_IDS = ("macpherson_gym/QuarterCar-v0", "macpherson_gym/McPherson-v0")
 PREVIEW_STEPS = 50  # 0.5 s of road preview at dt = 0.01 s
 OUT = pathlib.Path("results/compare")  # the full default run only
@@ -267,6 +272,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     run, empty for the full run) and ``out`` resolved; ``SystemExit`` with an ``error:`` line
     for a partial run told to write inside ``results/``."""
     parser = argparse.ArgumentParser(
+        prog="python -m benchmarks.compare --suite v0",
         description=__doc__.splitlines()[0],
         epilog=f"Where runs write: the full default run (no option but --out/--workers) writes "
         f"{OUT}/, the committed results; --quick writes {QUICK_OUT}/, any other partial run "
@@ -323,7 +329,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> None:
-    args = parse_args(argv)
+    """``--suite v0``: the v0 comparison (this module, ``results/compare/``, as before);
+    otherwise suite v1, every track or ``--track NAME`` (:mod:`benchmarks.compare_v1`)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    suite = argparse.ArgumentParser(add_help=False)
+    suite.add_argument("--suite", choices=SUITES, default="v1")
+    known, rest = suite.parse_known_args(argv)
+    if known.suite == "v1":
+        from benchmarks import compare_v1
+
+        compare_v1.main(argv)
+        return
+    args = parse_args(rest)
     results = run(args)
     print(write_report(results, args))
 

@@ -39,6 +39,8 @@ __all__ = [
     "lqr_weighted",
     "scaled_handling",
     "short_name",
+    "evaluate_on_track",
+    "weighted_design",
 ]
 
 BUMP = next(s for s in SUITE if s.name == "bump-5cm@10")
@@ -83,7 +85,7 @@ def _init_worker(notes: Any) -> None:
 
 def short_name(env_id: str) -> str:
     """``"McPherson"`` for ``"macpherson_gym/McPherson-v0"`` (progress notes)."""
-    return env_id.split("/")[-1].removesuffix("-v0")
+    return env_id.split("/")[-1].removesuffix("-v0").removesuffix("-v1")
 
 
 def _once(factory: Callable[[gym.Env], Any]) -> Callable[[gym.Env], Any]:
@@ -220,3 +222,34 @@ def run_jobs(
             drain()
             for future in done:
                 finish(running.pop(future), future.result())
+
+
+def evaluate_on_track(
+    key: tuple,
+    env_id: str,
+    ctrl: Controller,
+    track: str,
+    scenario_names: tuple[str, ...],
+    n_seeds: int | None,
+) -> list[dict]:
+    """Records of ``ctrl`` on the named scenarios of a v1 track (the first ``n_seeds`` seeds of
+    each, or all); the controller is built once, on the first scenario's env."""
+    from macpherson_gym.tracks import TRACKS
+
+    scenarios = [TRACKS[track].scenario(n) for n in scenario_names]
+    label = f"{short_name(env_id)} {track} {ctrl.name}"
+    return evaluate(
+        None,
+        env_id,
+        policy_factory=_once(ctrl.factory),
+        env_kwargs=ctrl.env_kwargs,
+        scenarios=scenarios,
+        n_seeds=n_seeds,
+        track=track,
+        on_episode=lambda sc, seed: _report(key, f"{label} {sc}"),
+    )
+
+
+def weighted_design(env: gym.Env, name: str, handling_factor: float) -> Any:
+    """``agents.make(name, env)`` designed with the handling weight times ``handling_factor``."""
+    return agents.make(name, env, weights=scaled_handling(env, handling_factor))

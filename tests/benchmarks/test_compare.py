@@ -9,7 +9,7 @@ from tests.conftest import ROOT
 
 
 def test_compare_quick_writes_report(tmp_path):
-    cmd = [sys.executable, "-m", "benchmarks.compare", "--quick", "--envs",
+    cmd = [sys.executable, "-m", "benchmarks.compare", "--suite", "v0", "--quick", "--envs",
            "macpherson_gym/QuarterCar-v0", "--seeds", "1", "--opt-evals", "4",
            "--opt-episodes", "1", "--out", str(tmp_path)]  # fmt: skip
     # a guard against a hang, not a speed check: ~110 s on 2 shared x86 cores, more on a slow

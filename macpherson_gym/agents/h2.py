@@ -11,7 +11,7 @@ the stationary state covariance solves ``S = Acl S Acl' + Qd`` and the expected 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import expm, matrix_balance, solve_discrete_lyapunov
+from scipy.linalg import expm, matrix_balance, solve_discrete_are, solve_discrete_lyapunov
 
 from macpherson_gym.envs.linear_model import LinearModel
 from macpherson_gym.roads import ISO8608_GD_N0, N0
@@ -22,6 +22,9 @@ __all__ = [
     "stationary_covariance",
     "expected_cost",
     "step_cost_matrices",
+    "preview_feedforward",
+    "preview_cost",
+    "preview_bound",
 ]
 
 
@@ -83,3 +86,121 @@ def expected_cost(lm: LinearModel, gain: np.ndarray, intensity: float) -> float:
     q1, r1, n1 = lm.cost_matrices()
     cost = np.trace(q1 @ s) + np.trace(r1 @ k @ s @ k.T) - 2.0 * np.trace(n1 @ k @ s @ a_cl.T)
     return float(cost)
+
+
+# ---------------------------------------------------------------- road preview
+# A law that knows the coming road velocities ``w[k], ..., w[k+H-1]`` (``w[k]`` the mean road
+# velocity over step ``k``, the preview's height difference over ``dt``) on the exact noise:
+# over a step the state's noise ``nu`` and ``w[k]`` are jointly Gaussian with
+# ``cov(nu, w) = (W/dt) ed`` and ``var(w) = W/dt``, so ``nu = ed w[k] + r`` with ``r``
+# independent, ``cov(r) = Qd - (W/dt) ed ed'``.
+
+
+def _preview_riccati(lm: LinearModel):
+    """``(K, M, L, Acl, h)`` of :func:`preview_feedforward`'s derivation."""
+    q1, _, n1 = lm.cost_matrices()
+    q, r, n = step_cost_matrices(lm)
+    a, b, e = lm.ad, lm.bd, lm.ed
+    g = q1 + solve_discrete_are(a, b, q, r, s=n)  # Q1 + P
+    m = r + b.T @ (g - q1) @ b
+    ell = np.linalg.solve(m, b.T @ g + n1.T)
+    k = ell @ a
+    h = a.T @ (g - (g @ b + n1) @ ell) @ e
+    return k, m, ell, a - b @ k, h
+
+
+def preview_feedforward(lm: LinearModel, horizon: int) -> tuple[np.ndarray, float, float]:
+    """The full-knowledge law's gains on ``w[k], ..., w[k+horizon-1]``, in closed form.
+
+    With ``P`` the DARE solution of :func:`step_cost_matrices`, ``G = Q1 + P``,
+    ``M = R + Bd'P Bd`` and ``L = M^-1 (Bd'G + N1')`` (so ``K = L Ad``), Bellman's equation
+    with the value ``x'Px + 2x'sigma[k]`` gives ``u = -K x - L ed w[k] - M^-1 Bd' sigma[k+1]``,
+    ``sigma[k] = Acl' sigma[k+1] + h w[k]``, ``h = Ad'(G - (G Bd + N1) L) ed``: the gain on
+    ``w[k+i]`` is ``F_0 = L ed`` and ``F_i = M^-1 Bd' Acl'^(i-1) h`` (independent of the
+    horizon: a finite preview's optimal gains are the first ones). They decay as
+    ``|F_i| <= c rho^i``, ``rho`` the closed loop's spectral radius.
+
+    Parameters
+    ----------
+    lm : LinearModel
+        The env's linear model.
+    horizon : int
+        Number of gains (>= 1).
+
+    Returns
+    -------
+    gains : ndarray, shape (horizon,)
+        ``F_0 .. F_{horizon-1}`` [1/(m/s)].
+    tail : float
+        ``sum_{i >= horizon} F_i^2`` in closed form (a Lyapunov solve) [1/(m/s)^2].
+    m : float
+        ``M``, the stage cost's curvature in the action [-].
+    """
+    if horizon < 1:
+        raise ValueError(f"horizon must be >= 1, got {horizon!r}")
+    _, m, ell, a_cl, h = _preview_riccati(lm)
+    row = np.linalg.solve(m, lm.bd.T)  # M^-1 Bd'
+    gains, v = [float((ell @ lm.ed)[0, 0])], h
+    for _ in range(1, horizon):
+        gains.append(float((row @ v)[0, 0]))
+        v = a_cl.T @ v  # now Acl'^(i) h
+    tail = row @ stationary_covariance(a_cl.T, v @ v.T) @ row.T
+    return np.array(gains), float(tail[0, 0]), float(m[0, 0])
+
+
+def preview_cost(
+    lm: LinearModel, gains: tuple[np.ndarray, np.ndarray], intensity: float, spacing: int = 1
+) -> float:
+    """Stationary expected stage cost [-] of ``u = -k_x x - k_w w_hat`` with road preview.
+
+    Parameters
+    ----------
+    lm : LinearModel
+        The env's linear model.
+    gains : (ndarray, ndarray)
+        ``(k_x, k_w)``: the state gain, shape (1, n), and the gains on ``w[k..k+H-1]``,
+        shape (1, H) (as :func:`~macpherson_gym.agents.lqr.preview_lqr_gains` returns them).
+    intensity : float
+        Two-sided PSD ``W`` of the white road velocity [m^2/s] (:func:`road_velocity_psd`).
+    spacing : int
+        Control steps per preview sample (``H`` a multiple of it). The law sees each
+        segment's mean velocity and holds it over the segment: ``w_hat`` is ``w`` averaged
+        over blocks of ``spacing`` steps (the conditional mean of white ``w`` given the
+        samples, so the optimal law on them with the fine gains).
+    """
+    k_x, k_w = (np.atleast_2d(g) for g in gains)
+    n, horizon = lm.ad.shape[0], k_w.shape[1]
+    if horizon < 1 or horizon % spacing:
+        raise ValueError(f"the horizon {horizon} must be a positive multiple of {spacing}")
+    blocks = np.kron(np.eye(horizon // spacing), np.full((spacing, spacing), 1.0 / spacing))
+    gain = np.hstack([k_x, k_w @ blocks])
+    a = np.zeros((n + horizon, n + horizon))
+    a[:n, :n], a[:n, n] = lm.ad, lm.ed[:, 0]
+    a[n:, n:] = np.eye(horizon, k=1)
+    b = np.vstack([lm.bd, np.zeros((horizon, 1))])
+    a_cl = a - b @ gain
+    if np.max(np.abs(np.linalg.eigvals(lm.ad - lm.bd @ k_x))) >= 1.0:
+        return float("inf")
+    var_w = intensity / lm.dt
+    noise = np.zeros_like(a)
+    noise[:n, :n] = discrete_noise_covariance(lm, intensity) - var_w * (lm.ed @ lm.ed.T)
+    noise[-1, -1] = var_w
+    s = stationary_covariance(a_cl, noise)
+    q1, r1, n1 = lm.cost_matrices()
+    c = np.eye(n, n + horizon)  # x[k+1] from the augmented state
+    cost = np.trace(q1 @ c @ s @ c.T) + np.trace(r1 @ gain @ s @ gain.T)
+    return float(cost - 2.0 * np.trace(n1 @ gain @ s @ a_cl.T @ c.T))
+
+
+def preview_bound(lm: LinearModel, intensity: float) -> float:
+    """Expected stage cost [-] of the best law that knows the whole future road velocity.
+
+    Closed form: by completing the square, any law costs the full-knowledge optimum plus
+    ``M E[(u - u*)^2]``; LQR's deviation is ``sum_i F_i w[k+i]``
+    (:func:`preview_feedforward`), so the bound is LQR's :func:`expected_cost` less
+    ``M (W/dt) sum_i F_i^2``. A preview of ``H`` steps with the optimal gains costs the bound
+    plus ``M (W/dt) sum_{i >= H} F_i^2`` (the ``tail`` there). ``W`` [m^2/s]: ``intensity``.
+    """
+    f, tail, m = preview_feedforward(lm, 1)
+    k = _preview_riccati(lm)[0]
+    return expected_cost(lm, k, intensity) - m * intensity / lm.dt * (f[0] ** 2 + tail)

@@ -17,7 +17,7 @@ from .h2 import step_cost_matrices
 if TYPE_CHECKING:
     from ..envs.suspension_env import SuspensionEnv
 
-__all__ = ["LQRAgent", "lqr_gain", "preview_lqr_gains"]
+__all__ = ["LQRAgent", "lqr_gain", "preview_lqr_gains", "preview_to_road_velocity"]
 
 
 def _state_env(env: gym.Env) -> SuspensionEnv:
@@ -55,12 +55,33 @@ def preview_lqr_gains(lm, preview: int) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(k[:, :n]), np.asarray(k[:, n:])
 
 
+def preview_to_road_velocity(preview: int, signal: str, spacing: int, dt: float) -> np.ndarray:
+    """Matrix ``T``, shape (preview * spacing, preview): the fine-grid road velocities [m/s]
+    over the coming steps from a preview observation's entries, ``w_hat = T @ entries``.
+
+    Each sample's segment (``spacing`` steps) gets its mean velocity, held: from heights the
+    difference of consecutive heights over the segment's time, from velocities the entry
+    itself. On white road velocity the held mean is the conditional mean of the steps' velocities
+    given the segment's (exactly so for both signals, which both give segment means), so the
+    fine-grid gains applied to it give the optimal law on the current observation.
+    """
+    from macpherson_gym.envs.observation import PREVIEW_SCALE_M, PREVIEW_VELOCITY_SCALE_MPS
+
+    if signal == "velocity":
+        means = PREVIEW_VELOCITY_SCALE_MPS * np.eye(preview)
+    else:  # heights relative to the tyre's: difference them
+        means = PREVIEW_SCALE_M / (spacing * dt) * (np.eye(preview) - np.eye(preview, k=-1))
+    return np.kron(means, np.ones((spacing, 1)))
+
+
 class LQRAgent(Agent):
     """``u = -K x`` with ``x`` recovered from the observation (least squares on ``c_obs``).
 
-    With ``preview=True`` (the env must have ``preview=K``), the preview heights give the coming
-    road velocities and the preview gains act on them too. ``weights`` (a ``RewardWeights`` or
-    a dict of overrides) designs for another cost than the env's reward.
+    With ``preview=True`` (the env must have ``preview=K``), the preview (heights or
+    velocities, at the env's ``preview_spacing``) gives the coming road velocities
+    (:func:`preview_to_road_velocity`) and the fine-grid preview gains act on them.
+    ``weights`` (a ``RewardWeights`` or a dict of overrides) designs for another cost than the
+    env's reward.
     """
 
     name = "lqr"
@@ -73,17 +94,18 @@ class LQRAgent(Agent):
             lm = dataclasses.replace(lm, weights=make_weights(weights, lm.weights))
         self.n_obs_state = lm.c_obs.shape[0]
         self.obs_to_state = np.linalg.pinv(lm.c_obs)
+        #: gains on the fine-grid road velocities of the coming ``preview * spacing`` steps
         self.k_preview: np.ndarray | None = None
         if preview:
             if u.preview < 1:
                 raise ValueError("lqr_preview needs an env made with preview=K (K >= 1)")
-            from macpherson_gym.envs.observation import PREVIEW_SCALE_M
-
+            cfg = u.config
             self.name = "lqr_preview"
-            self.k_state, self.k_preview = preview_lqr_gains(lm, u.preview)
-            self.preview_to_velocity = (
-                PREVIEW_SCALE_M / lm.dt * (np.eye(u.preview) - np.eye(u.preview, k=-1))
+            self.k_state, self.k_preview = preview_lqr_gains(lm, cfg.preview_steps)
+            to_w = preview_to_road_velocity(
+                cfg.preview, cfg.preview_signal, cfg.preview_spacing, lm.dt
             )
+            self.preview_to_velocity = to_w
         else:
             self.k_state = lqr_gain(lm)
 
@@ -91,6 +113,6 @@ class LQRAgent(Agent):
         x = obs[:, : self.n_obs_state] @ self.obs_to_state.T
         action = -x @ self.k_state.T
         if self.k_preview is not None:
-            w = obs[:, -self.k_preview.shape[1] :] @ self.preview_to_velocity.T
+            w = obs[:, -self.preview_to_velocity.shape[1] :] @ self.preview_to_velocity.T
             action = action - w @ self.k_preview.T
         return action

@@ -13,6 +13,8 @@
 - The height and velocity forms give the same actions on the same road at spacing 1.
 """
 
+import dataclasses
+
 import control
 import numpy as np
 import pytest
@@ -72,6 +74,8 @@ def test_preview_cost_equals_the_bound_plus_the_closed_form_tail(actuator):
         costs.append(preview_cost(lm, preview_lqr_gains(lm, horizon), w))
         assert costs[-1] == pytest.approx(bound + m * w / lm.dt * tail, rel=1e-9)
     assert lqr > costs[0] > costs[1] > costs[2] > costs[3] > bound
+    # the closed-form bound is the long-horizon limit: 200 steps leave rho^400 ~ 2.6e-7
+    assert preview_cost(lm, preview_lqr_gains(lm, 200), w) == pytest.approx(bound, rel=1e-6)
 
 
 @pytest.mark.parametrize("spacing", [2, 5])
@@ -221,3 +225,20 @@ def test_height_and_velocity_forms_act_alike(actuator):
     # float32 observations: heights ~0.1 of scale differenced over 50 samples and velocities
     # ~0.3 of scale move the action by a few float32 ulps of the preview term
     np.testing.assert_allclose(actions["height"], actions["velocity"], rtol=0, atol=2e-6)
+
+
+def test_the_audits_preview_figures_on_mcpherson_v0():
+    """ "0.5 s within 0.3 % of infinite preview"; "25 samples at 20 ms cost 2.7 % on the default
+    design and 1.1 % on the comfort design" (designed for a quarter of the handling weight,
+    scored on the reward, as ``benchmarks.compare``'s ``lqr_preview_comfort``)."""
+    lm = _lm("macpherson_gym/McPherson-v0")
+    comfort = dataclasses.replace(
+        lm, weights=dataclasses.replace(lm.weights, handling=0.25 * lm.weights.handling)
+    )
+    w = road_velocity_psd("C", 20.0)  # the ratios hold for every ISO cell (costs scale with W)
+    for design in (lm, comfort):
+        gains = preview_lqr_gains(design, 50)
+        assert preview_cost(design, gains, w) / preview_bound(design, w) - 1 < 0.003
+    loss = [preview_cost(lm, g, w, 2) / preview_cost(lm, g, w) - 1
+            for g in (preview_lqr_gains(lm, 50), preview_lqr_gains(comfort, 50))]  # fmt: skip
+    assert loss == pytest.approx([0.027, 0.011], abs=5e-4)

@@ -102,6 +102,11 @@ class Track:
     def __post_init__(self) -> None:
         object.__setattr__(self, "env_options", MappingProxyType(dict(self.env_options)))
 
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        """The env options as a fresh dict, for ``gym.make(id, **track.env_kwargs)``."""
+        return dict(self.env_options)
+
     def scenario(self, name: str) -> TrackScenario:
         """The scenario called ``name``."""
         for sc in self.scenarios:

@@ -34,7 +34,7 @@ def test_tracks_cover_the_options_and_name_their_reference():
     assert set(TRACKS) == set(TRACK_OPTIONS)
     assert TRACKS["ride"].reference == "lqr" and TRACKS["preview"].reference == "lqr_preview"
     for t in TRACKS.values():
-        assert t.env_options == {"env_version": 1, **TRACK_OPTIONS[t.name]}
+        assert t.env_options == t.env_kwargs == {"env_version": 1, **TRACK_OPTIONS[t.name]}
         assert {sc.kind for sc in t.scenarios} == {"iso", "event"}
         assert len(t.of_kind("iso")) == 12 and len(t.of_kind("event")) == 5
         seeds = [s for sc in t.scenarios for s in sc.seeds]
@@ -81,19 +81,24 @@ def test_passive_scores_0_and_the_reference_1_by_construction(track):
         assert scores["other"][f"{g}_score"] < 0.0
 
 
-def test_a_blend_of_passive_and_lqr_scores_between_them():
-    track = TRACKS["ride"]
+@pytest.mark.parametrize("name", sorted(TRACKS))
+def test_a_blend_of_passive_and_the_reference_scores_between_them(name):
+    track = TRACKS[name]
     picked = [track.scenario("ISO-C@20"), track.scenario("event-bump@10")]
+    env_id = track_id("QuarterCar", name)
+
+    def reference(env):
+        return agents.make(track.reference, env)
 
     def blend(env):
-        lqr = agents.make("lqr", env)
-        return lambda obs: 0.5 * lqr.predict(obs)[0]  # half passive (0), half LQR's action
+        ref = reference(env)
+        return lambda obs: 0.5 * ref.predict(obs)[0]  # half passive (0), half the reference
 
     results = {
-        name: evaluate(None, QC1, track="ride", scenarios=picked, n_seeds=2, policy_factory=f)
-        for name, f in (("passive", lambda env: None), ("lqr", lambda e: agents.make("lqr", e)),
-                        ("blend", blend))
+        n: evaluate(None, env_id, track=name, scenarios=picked, n_seeds=2, policy_factory=f)
+        for n, f in (("passive", lambda env: None), (track.reference, reference),
+                     ("blend", blend))
     }  # fmt: skip
-    scores = track_scores(results, "ride")["blend"]
+    scores = track_scores(results, name)["blend"]
     for g in ("iso", "event", "all"):
         assert 0.0 < scores[f"{g}_score"] < 1.0, (g, scores)

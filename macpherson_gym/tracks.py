@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
+from .road_events import EVENT_RANGES
 from .road_spec import road_to_spec
 from .roads import ISO8608, Mix, Road
 from .versions import TRACK_OPTIONS, env_options
@@ -166,10 +167,12 @@ assert set(TRACKS) == set(TRACK_OPTIONS)
 
 
 def definition(tracks: dict[str, Track] | None = None) -> dict[str, Any]:
-    """The track definitions as plain JSON data (what :func:`definition_hash` hashes)."""
+    """The track definitions as plain JSON data (what :func:`definition_hash` hashes), with the
+    v1 event ranges the event scenarios draw from (module constants, not fields of ``Mix``)."""
     tracks = TRACKS if tracks is None else tracks
     return {
         "version": TRACKS_VERSION,
+        "event_ranges": {k: [list(r) for r in v] for k, v in sorted(EVENT_RANGES.items())},
         "tracks": {
             name: {
                 "env_options": dict(t.env_options),

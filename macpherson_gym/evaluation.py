@@ -37,6 +37,7 @@ import numpy as np
 from . import metrics
 from .roads import ISO8608, Bump, Pothole, Road, Step
 from .tracks import TRACKS, Track, TrackScenario
+from .versions import ENV_IDS, track_id
 
 if TYPE_CHECKING:
     from .envs.suspension_env import SuspensionEnv
@@ -252,7 +253,15 @@ def _track(name: str, env_id: str) -> Track:
         raise ValueError(f"track must be one of {sorted(TRACKS)}, got {name!r}")
     if not env_id.endswith("-v1"):
         raise ValueError(f"a track runs on a v1 env id (...-v1), got {env_id!r}")
-    return TRACKS[name]
+    spec = TRACKS[name]
+    registered = ENV_IDS[env_id][2] if env_id in ENV_IDS else {}
+    if any(spec.env_options.get(k) != v for k, v in registered.items()):
+        model = "QuarterCar" if "QuarterCar" in env_id else "McPherson"
+        raise ValueError(
+            f"{env_id} is another track's id; track {name!r} runs on "
+            f"{track_id(model, name)} (or the plain v1 id)"
+        )
+    return spec
 
 
 def _seeds(sc: Scenario | TrackScenario, index: int, n_seeds: int | None) -> Iterable[int]:

@@ -56,6 +56,8 @@ def test_seeds_belong_to_the_scenario_not_to_its_place_in_the_list():
         evaluate(None, "macpherson_gym/QuarterCar-v0", track="ride")
     with pytest.raises(ValueError, match="track"):
         evaluate(None, QC1, track="harsh")
+    with pytest.raises(ValueError, match="another track"):
+        evaluate(None, "macpherson_gym/QuarterCarPreview-v1", track="ride")
 
 
 def test_the_v0_path_is_unchanged():

@@ -44,6 +44,8 @@ def _batch():
         "failure_acc_mps2": 1e4,
         "preview_scale_m": 0.05,
         "contact_load": 0.0,  # the dynamic tyre load as the model writes it (the spring part)
+        "preview_spacing": 1,  # (no preview here)
+        "preview_chain": 0.0,
         **{f"col_{k}": v for k, v in cols.items()},
     }
     config = [float(values[name]) for name in sk.CONFIG]

@@ -227,11 +227,14 @@ def run(args: argparse.Namespace) -> dict[str, dict[str, list]]:
     return results
 
 
-def partial_options(args: argparse.Namespace) -> list[str]:
-    """The settings of a partial run that differ from the full run's (``["--quick", "--seeds
-    2", ...]``); empty for the full run."""
+def partial_options(
+    args: argparse.Namespace, full_run: dict[str, Any] | None = None
+) -> list[str]:
+    """The settings of a partial run that differ from the full run's (``full_run``, default the
+    v0 comparison's :data:`FULL_RUN`) as options (``["--quick", "--seeds 2", ...]``); empty for
+    the full run."""
     out = []
-    for key, full in FULL_RUN.items():
+    for key, full in (FULL_RUN if full_run is None else full_run).items():
         value = getattr(args, key)
         if value != full:
             option = "--" + key.replace("_", "-")

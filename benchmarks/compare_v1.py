@@ -26,7 +26,14 @@ import pathlib
 import time
 from typing import Any
 
-from benchmarks.compare import _count, _inside_results, default_workers, frontier_point, make_agent
+from benchmarks.compare import (
+    _count,
+    _inside_results,
+    default_workers,
+    frontier_point,
+    make_agent,
+    partial_options,
+)
 from benchmarks.compare_bounds import track_bounds
 from benchmarks.compare_jobs import Controller, Job, evaluate_on_track, run_jobs, weighted_design
 from benchmarks.compare_v1_report import write_track_report
@@ -121,18 +128,6 @@ def run_track(track: str, args: argparse.Namespace) -> dict[str, Any]:
     return {"results": results, "frontier": frontier, "bounds": bounds}
 
 
-def partial_options(args: argparse.Namespace) -> list[str]:
-    """The options of a partial run (empty for a full one)."""
-    out = []
-    for key, full in FULL_RUN.items():
-        value = getattr(args, key)
-        if value != full:
-            option = "--" + key.replace("_", "-")
-            text = " ".join(value) if isinstance(value, list) else str(value)
-            out.append(option if isinstance(value, bool) else f"{option} {text}")
-    return out
-
-
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     """The v1 command line (``--suite v1``, the default of ``python -m benchmarks.compare``)."""
     parser = argparse.ArgumentParser(
@@ -155,7 +150,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         if getattr(args, key) is None:
             setattr(args, key, value)
     args.tracks = args.track or list(TRACKS)
-    args.partial = partial_options(args)
+    args.partial = partial_options(args, FULL_RUN)
     if args.out is None:
         args.out = OUT if not args.partial else QUICK_OUT if args.quick else PARTIAL_OUT
     elif args.partial and _inside_results(args.out):

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["check_range", "check_choice", "reject_unknown"]
+__all__ = ["check_range", "check_integer", "check_choice", "reject_unknown"]
 
 
 def check_range(
@@ -48,6 +48,13 @@ def check_range(
     ok_high = arr < high if high_open else arr <= high
     if not (np.all(ok_low) and np.all(ok_high)):
         raise ValueError(f"{name} must be in {allowed}, got {value!r}")
+
+
+def check_integer(name: str, value: Any, low: int, high: int) -> None:
+    """Raise `ValueError` unless ``value`` is an integer (not a bool) in ``[low, high]``."""
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    check_range(name, value, low, high)
 
 
 def check_choice(name: str, value: Any, allowed: Iterable[Any]) -> None:

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import check_choice, check_range, reject_unknown
+from ._validation import check_choice, check_integer, check_range, reject_unknown
 from .models.kernel_support import broadcast_rows, semi_active_rows
 
 __all__ = ["ActuatorConfig", "make_actuator", "applied_force"]
@@ -35,13 +35,7 @@ class ActuatorConfig:
     def __post_init__(self) -> None:
         check_range("force_limit_n", self.force_limit_n, 0.0, 1e6, low_open=True)
         check_range("time_constant_s", self.time_constant_s, 0.0, 1.0)
-        if not isinstance(self.delay_steps, (int, np.integer)) or isinstance(
-            self.delay_steps, bool
-        ):
-            raise ValueError(
-                f"delay_steps must be an integer in [0, 100], got {self.delay_steps!r}"
-            )
-        check_range("delay_steps", self.delay_steps, 0, 100)
+        check_integer("delay_steps", self.delay_steps, 0, 100)
         check_choice("mode", self.mode, MODES)
 
     @property

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import sim_kernel
-from ._validation import check_range
+from ._validation import check_integer, check_range
 from .actuator import ActuatorConfig
 from .models.contract import SuspensionModel
 from .models.kernel_support import broadcast_rows
@@ -35,9 +35,7 @@ class Integrator:
 
     def __post_init__(self) -> None:
         check_range("dt", self.dt, 0.0, 1.0, low_open=True)
-        if not isinstance(self.substeps, (int, np.integer)) or isinstance(self.substeps, bool):
-            raise ValueError(f"substeps must be an integer in [1, 1000], got {self.substeps!r}")
-        check_range("substeps", self.substeps, 1, 1000)
+        check_integer("substeps", self.substeps, 1, 1000)
 
     @property
     def h(self) -> float:

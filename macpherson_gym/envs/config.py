@@ -28,7 +28,7 @@ import gymnasium as gym
 import numpy as np
 
 from .. import sim
-from .._validation import check_choice, check_range, reject_unknown
+from .._validation import check_choice, check_integer, check_range, reject_unknown
 from ..actuator import ActuatorConfig, make_actuator
 from ..models.contract import SuspensionModel
 from ..rewards import RewardWeights, make_weights
@@ -125,12 +125,7 @@ class EnvConfig:
 
     def __post_init__(self, preset: str | None) -> None:
         check_choice("model", self.model, tuple(ENV_MODELS))
-        if isinstance(self.env_version, bool) or not isinstance(
-            self.env_version, (int, np.integer)
-        ):
-            raise ValueError(f"env_version must be one of {tuple(VERSION_DEFAULTS)}, got "
-                             f"{self.env_version!r}")  # fmt: skip
-        check_choice("env_version", self.env_version, tuple(VERSION_DEFAULTS))
+        check_integer("env_version", self.env_version, 0, max(VERSION_DEFAULTS))
         entry, version = self.entry, VERSION_DEFAULTS[self.env_version]
         _set(self, "env_version", int(self.env_version))
         _set(self, "params", _resolve_params(entry, preset, self.params))

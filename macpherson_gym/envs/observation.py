@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validation import check_integer
+
 __all__ = [
     "PREVIEW_SCALE_M",
     "PREVIEW_SIGNALS",
@@ -68,12 +70,8 @@ def observation_names(
 
 def check_preview(preview: object, signal: object, spacing: object) -> None:
     """Raise ``ValueError`` naming the option for an invalid preview setting."""
-    for name, value, high in (("preview", preview, 1000), ("preview_spacing", spacing, 100)):
-        low = 0 if name == "preview" else 1
-        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
-            raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
-        if not low <= value <= high:
-            raise ValueError(f"{name} must be in [{low}, {high}], got {value!r}")
+    check_integer("preview", preview, 0, 1000)
+    check_integer("preview_spacing", spacing, 1, 100)
     if signal not in PREVIEW_SIGNALS:
         raise ValueError(f"preview_signal must be one of {PREVIEW_SIGNALS}, got {signal!r}")
     if preview == 0 and (signal != "height" or spacing != 1):

@@ -74,7 +74,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .._validation import check_range
+from .._validation import check_integer
 from .checks import check_actions
 from .episode import EpisodeBatch, info_columns
 from .mcpherson import McPhersonEnv
@@ -110,9 +110,7 @@ class SuspensionVectorEnv(VectorEnv):
         parallel: bool | None = None,
         **options: Any,
     ) -> None:
-        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool):
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        check_range("num_envs", num_envs, 1, 10_000_000)
+        check_integer("num_envs", num_envs, 1, 10_000_000)
         self.num_envs = int(num_envs)
         #: The configuration, as the single env's (``gym.make`` with the same options).
         self.config = config = self.env_class.make_config(**options)

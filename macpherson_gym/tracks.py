@@ -154,8 +154,8 @@ RIDE_BOUND = (
     "road velocity of each ISO cell's intensity (agents.h2.expected_cost); LQR is optimal there"
 )
 PREVIEW_BOUND = (
-    "preview_h2: the infinite-preview H2 cost when agents.h2 provides it, else the finite-preview "
-    "H2 cost of lqr_preview at the track's horizon (50 steps, 0.5 s)"
+    "preview_h2: the infinite-preview H2 cost on the linear model under white road velocity of "
+    "each ISO cell's intensity (agents.h2.preview_bound, closed form)"
 )
 
 TRACKS: dict[str, Track] = {

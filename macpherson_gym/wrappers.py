@@ -7,6 +7,10 @@ options only on its command line).
 :class:`PassiveRelativeReward` divides every reward by the passive car's mean cost on the same
 episode, so that an episode's return is ``-T`` times its cost ratio to passive, the quantity the
 comparison suite averages over scenarios (:func:`macpherson_gym.scoring.suite_summary`).
+The env options ``road``, ``speed``, ``reward_normalization="passive"`` (with
+``passive_cost_floor``) and ``action_scale`` do the same inside the env, bit for bit (the tests
+compare them), and so in the native vector env too: the trainer's ``--vec native`` turns these
+wrappers of a hyperparameter file into those options (:func:`train.envs.native_options`).
 Without it, the per-step cost of an ISO 8608 road grows with its roughness (about fourfold per
 class, and with speed), so a policy gradient is ruled by the roughest episodes and smooth roads
 are learnt last; with it, every episode counts by its relative improvement. For the linear

@@ -16,13 +16,29 @@ import numpy as np
 
 from .._validation import check_range, reject_unknown
 
-__all__ = ["check_speed", "check_randomize", "check_action", "check_actions", "ALL_CORNERS_MAX"]
+__all__ = [
+    "check_speed",
+    "check_randomize",
+    "check_action",
+    "check_actions",
+    "check_scaled_action",
+    "scale_actions",
+    "check_training_options",
+    "resolve_params",
+    "ALL_CORNERS_MAX",
+    "REWARD_NORMALIZATIONS",
+    "PASSIVE_COST_FLOOR",
+]
 
 #: up to this many randomised parameters, every corner of their box of factors is checked at
 #: construction; beyond, each factor's two ends (the others nominal) and the all-low and
 #: all-high corners (a McPherson parameter set takes ~10 ms to build and check)
 ALL_CORNERS_MAX = 6
 _REAL = "iuf"  # numpy dtype kinds of real numbers
+#: ``reward_normalization``: none, or each reward divided by the passive car's cost on the
+#: same episode (:mod:`.passive_kernel`)
+REWARD_NORMALIZATIONS = ("none", "passive")
+PASSIVE_COST_FLOOR = 0.01  # [cost per step] default floor of the passive divisor
 
 
 def check_speed(speed: Any, name: str) -> tuple[float, float]:
@@ -103,6 +119,38 @@ def _other_action(action: Any) -> float | None:
     return float(a.reshape(-1)[0])
 
 
+def check_scaled_action(action: Any, scale: np.float32) -> float:
+    """:func:`check_action` of ``scale`` times the action, the product in float32 (as
+    :class:`~macpherson_gym.wrappers.ActionScale` computes it), then clipped to [-1, 1]."""
+    check_action(action)  # an invalid action's error, before any conversion
+    return check_action(np.asarray(action, dtype=np.float32) * scale)
+
+
+def scale_actions(actions: Any, scale: np.float32, num_envs: int) -> np.ndarray:
+    """``scale`` times a batch of actions (checked by :func:`check_actions`), the product in
+    float32 as for :func:`check_scaled_action`, as float64 of shape ``(num_envs,)``."""
+    check_actions(actions, num_envs)
+    scaled = np.asarray(actions, dtype=np.float32).reshape(num_envs) * scale
+    return scaled.astype(float)
+
+
+def check_training_options(action_scale: Any, normalization: Any, floor: Any) -> None:
+    """``action_scale`` in (0, 1], ``reward_normalization`` one of
+    :data:`REWARD_NORMALIZATIONS`, ``passive_cost_floor`` in (0, 1e3] and only with
+    ``"passive"`` (it would be ignored otherwise)."""
+    check_range("action_scale", action_scale, 0.0, 1.0, low_open=True)
+    if normalization not in REWARD_NORMALIZATIONS:
+        raise ValueError(
+            f"reward_normalization must be one of {REWARD_NORMALIZATIONS}, got {normalization!r}"
+        )
+    check_range("passive_cost_floor", floor, 0.0, 1e3, low_open=True)
+    if normalization == "none" and float(floor) != PASSIVE_COST_FLOOR:
+        raise ValueError(
+            "passive_cost_floor needs reward_normalization='passive' (it floors the passive "
+            f"car's cost), got passive_cost_floor={floor!r}"
+        )
+
+
 def check_actions(actions: Any, num_envs: int) -> np.ndarray:
     """A batch of actions as float64 of shape ``(num_envs,)`` (not yet clipped)."""
     a = None if isinstance(actions, (str, bytes)) else np.asarray(actions)
@@ -111,3 +159,22 @@ def check_actions(actions: Any, num_envs: int) -> np.ndarray:
     if a.shape not in ((num_envs, 1), (num_envs,)):
         raise ValueError(f"actions must have shape ({num_envs}, 1), got {a.shape}")
     return a.astype(float, copy=False).reshape(num_envs)
+
+
+def resolve_params(entry: Any, preset: str | None, params: Any) -> Any:
+    """The env's parameters: ``params`` (of the model's parameter class, scalar fields) or the
+    preset ``preset`` (default: the model entry's default preset)."""
+    if preset is not None and params is not None:
+        raise ValueError("give either preset or params, not both")
+    if params is None:
+        return entry.module.preset(preset or entry.default_preset)
+    expected = type(entry.module.preset(entry.default_preset))
+    if not isinstance(params, expected):
+        raise ValueError(f"params must be a {expected.__name__}, got {type(params).__name__}")
+    for f in (f for f in dataclasses.fields(params) if f.init):
+        if np.ndim(getattr(params, f.name)) != 0:
+            raise ValueError(
+                f"params.{f.name} must be a number in an env (arrays are for batched model "
+                f"calls), got shape {np.shape(getattr(params, f.name))}"
+            )
+    return params

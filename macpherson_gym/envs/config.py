@@ -34,7 +34,13 @@ from ..models.contract import SuspensionModel
 from ..rewards import RewardWeights, make_weights
 from ..road_spec import road_from_spec, road_to_spec
 from ..roads import check_grid
-from .checks import check_randomize, check_speed
+from .checks import (
+    PASSIVE_COST_FLOOR,
+    check_randomize,
+    check_speed,
+    check_training_options,
+    resolve_params,
+)
 from .defaults import ENV_MODELS, VERSION_DEFAULTS, ModelEntry
 from .observation import channels, check_preview
 from .sensors import SensorFields, check_sensor_options
@@ -75,7 +81,8 @@ INFO_KEYS = (
 
 #: keys a stored config may lack (added after CONFIG_VERSION 1: their defaults apply)
 OPTIONAL_KEYS = ("preview_signal", "preview_spacing", "sensor_channels", "sensor_std",
-                 "sensor_latency", "frame_stack")  # fmt: skip
+                 "sensor_latency", "frame_stack", "action_scale", "reward_normalization",
+                 "passive_cost_floor")  # fmt: skip
 
 
 def _set(obj: Any, name: str, value: Any) -> None:
@@ -127,6 +134,9 @@ class EnvConfig(SensorFields):
     info_loads: bool = False
     tyre_load: str | None = None
     env_version: int = 0
+    action_scale: float = 1.0
+    reward_normalization: str = "none"
+    passive_cost_floor: float = PASSIVE_COST_FLOOR
     preset: InitVar[str | None] = None
 
     def __post_init__(self, preset: str | None) -> None:
@@ -134,7 +144,7 @@ class EnvConfig(SensorFields):
         check_integer("env_version", self.env_version, 0, max(VERSION_DEFAULTS))
         entry, version = self.entry, VERSION_DEFAULTS[self.env_version]
         _set(self, "env_version", int(self.env_version))
-        _set(self, "params", _resolve_params(entry, preset, self.params))
+        _set(self, "params", resolve_params(entry, preset, self.params))
         road = version["road"] if self.road is None else road_from_spec(self.road)
         _set(self, "road", road)
         _set(self, "speed", check_speed(self.speed, "speed"))
@@ -176,6 +186,10 @@ class EnvConfig(SensorFields):
         if self.tyre_load is None:
             _set(self, "tyre_load", version["tyre_load"])
         check_choice("tyre_load", self.tyre_load, TYRE_LOADS)
+        floor = self.passive_cost_floor
+        check_training_options(self.action_scale, self.reward_normalization, floor)
+        _set(self, "action_scale", float(self.action_scale))
+        _set(self, "passive_cost_floor", float(self.passive_cost_floor))
         n_grid = sim.road_grid_points(integrator, self.max_steps, self.preview_steps)
         if n_grid > MAX_ROAD_POINTS:
             raise ValueError(
@@ -300,20 +314,3 @@ def _init_fields(obj: Any) -> tuple[dataclasses.Field, ...]:
 def _plain(value: Any) -> Any:
     """A parameter value as a Python float (numpy scalars are not JSON-serialisable)."""
     return float(value) if isinstance(value, (float, np.floating, np.integer)) else value
-
-
-def _resolve_params(entry: ModelEntry, preset: str | None, params: Any) -> Any:
-    if preset is not None and params is not None:
-        raise ValueError("give either preset or params, not both")
-    if params is None:
-        return entry.module.preset(preset or entry.default_preset)
-    expected = type(entry.module.preset(entry.default_preset))
-    if not isinstance(params, expected):
-        raise ValueError(f"params must be a {expected.__name__}, got {type(params).__name__}")
-    for f in _init_fields(params):
-        if np.ndim(getattr(params, f.name)) != 0:
-            raise ValueError(
-                f"params.{f.name} must be a number in an env (arrays are for batched model "
-                f"calls), got shape {np.shape(getattr(params, f.name))}"
-            )
-    return params

@@ -22,6 +22,7 @@ from ..road_spec import road_from_spec
 from . import step_kernel
 from .checks import check_speed
 from .observation import preview_divisor_m
+from .passive_kernel import passive_kernels_for
 
 if TYPE_CHECKING:
     from .config import EnvConfig
@@ -137,6 +138,15 @@ class EpisodeBatch:
         self.speeds = np.zeros(n)
         #: Arguments of the step kernels, in order.
         self.kernel_args = (_kernel_config(config, columns), self.floats, self.ints, self.road)
+        #: each env's passive divisor (``reward_normalization="passive"``, :meth:`run_passive`)
+        self.passive_cost = np.ones(n)
+        self.passive = config.reward_normalization == "passive"
+        if self.passive:
+            self._passive_kernels = passive_kernels_for(model)
+            if self._passive_kernels is None:
+                raise ValueError("reward_normalization='passive' needs the model's passive "
+                                 "kernels (passive_serial, passive_parallel in its KERNELS)")
+            self._work = (np.zeros_like(self.floats), np.zeros_like(self.ints))
 
     def _bind_views(self) -> None:
         """Named views of the kernel's arrays (see step_kernel)."""
@@ -219,6 +229,23 @@ class EpisodeBatch:
         else:
             serial(*self.kernel_args)
         self.mode[:] = step_kernel.STEP
+
+    def run_passive(self, envs: Any, parallel: bool = False) -> None:
+        """:attr:`passive_cost` of the envs ``envs`` (indices), whose episodes have just
+        started: the passive car's mean cost on each (:mod:`.passive_kernel`), at least the
+        config's ``passive_cost_floor``."""
+        idx = np.asarray(envs, dtype=np.int64)
+        if not self.passive or idx.size == 0:
+            return
+        serial, threaded = self._passive_kernels
+        args = (*self.kernel_args, *self._work, idx, self.passive_cost)
+        if parallel and idx.size > 1:
+            with _kernel_lock:
+                threaded(*args)
+        else:
+            serial(*args)
+        floor = self.config.passive_cost_floor
+        self.passive_cost[idx] = np.maximum(self.passive_cost[idx], floor)
 
     def failure_reason(self, i: int) -> str:
         """Reason of env ``i``'s failure in the last step ("" if none)."""

@@ -140,6 +140,9 @@ class QuarterCarEnv(SuspensionEnv):
     | ``info_loads``     | False               | McPherson-v0 only: component loads in ``info``  |
     | ``tyre_load``      | the version's       | ``"spring"`` (v0) or ``"contact"`` (v1): below  |
     | ``env_version``    | 0                   | 0 or 1: the version's defaults (``-v1`` ids: 1) |
+    | ``action_scale``   | 1                   | env action = scale x action (float32), clipped  |
+    | ``reward_normalization`` | ``"none"``    | ``"passive"``: reward / passive car's cost      |
+    | ``passive_cost_floor`` | 0.01            | floor of that divisor [cost per step]           |
     | ``config``         | None                | an ``EnvConfig``, instead of all the others     |
 
     Classes: :class:`~macpherson_gym.models.quarter_car.QuarterCarParams`,
@@ -149,6 +152,15 @@ class QuarterCarEnv(SuspensionEnv):
     publishes the linearisation of exactly what is simulated, of the nominal car
     (``linear_model(episode=True)``: of the episode's car, whose drawn parameters
     ``episode_params`` gives, never the observation).
+
+    Training options: ``action_scale``, ``reward_normalization`` (with ``road`` and ``speed``)
+    do in the env what the wrappers :class:`~macpherson_gym.wrappers.ActionScale`,
+    :class:`~macpherson_gym.wrappers.PassiveRelativeReward` (and ``RoadDistribution``) do
+    around it, bit for bit, so the native vector env trains on a training distribution:
+    ``"passive"`` divides every reward (a failure's too; not ``reward_terms``) by the passive
+    car's mean cost on the same episode (zero command, same road, speed and car), computed at
+    reset by the compiled passive pass (:mod:`~macpherson_gym.envs.passive_kernel`), at least
+    ``passive_cost_floor``, and reported as ``info["passive_cost"]``.
 
     ``tyre_load``: ``"spring"`` makes ``dynamic_tyre_load_n`` the tyre spring's change,
     ``kt`` x deflection change, which goes on below minus the static load while the tyre is off

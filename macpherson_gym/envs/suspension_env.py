@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import operator
 from collections.abc import Mapping
+from functools import partial
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import gymnasium as gym
@@ -26,7 +27,7 @@ from ..rewards import TERMS, RewardWeights
 from ..roads import Road
 from ..sim import Integrator
 from .attributes import env_attributes
-from .checks import check_action
+from .checks import check_action, check_scaled_action
 from .config import RENDER_MODES, EnvConfig
 from .defaults import ENV_MODELS
 from .episode import EpisodeBatch, info_columns
@@ -99,6 +100,10 @@ class SuspensionEnv(gym.Env):
         self._noisy, self._n_channels = config.noisy, len(config.channels)
         layer = SensorLayer(config, 1)  # the sensor options (.sensors)
         self._sensors = layer if layer.active else None
+        scale = np.float32(config.action_scale)  # the training options (action, reward scale)
+        scaled = partial(check_scaled_action, scale=scale)
+        self._check_action = check_action if scale == 1 else scaled
+        self._passive = self.batch.passive
         self._active = False  # an episode is running (reset done, no failure since)
         self._last_obs = np.zeros(self.observation_space.shape, np.float32)
 
@@ -152,12 +157,15 @@ class SuspensionEnv(gym.Env):
         info = self._info(self._info_row.tolist())
         info["road"] = batch.roads[0]
         info["speed_mps"] = float(batch.speeds[0])
+        if self._passive:
+            batch.run_passive([0])
+            info["passive_cost"] = float(batch.passive_cost[0])
         return self._observation(), info
 
     def step(self, action):
         if not self._active:
             raise RuntimeError("call reset() before step()")
-        self._actions[0] = check_action(action)
+        self._actions[0] = self._check_action(action)
         self._step(*self._kernel_args)
         counts = self._ints_row.tolist()
         truncated = bool(counts[I_TRUNCATED])
@@ -167,28 +175,24 @@ class SuspensionEnv(gym.Env):
             self._active = False  # the episode is over: step() now needs reset()
             penalty = -self.weights.failure
             info = {"failure": self.batch.failure_reason(0), "reward_terms": {"failure": penalty}}
-            return self._last_obs, penalty, True, truncated, info
+            return self._last_obs, self._relative(penalty, info), True, truncated, info
         values = self._info_row.tolist()
         info = self._info(values)
         info["reward_terms"] = dict(zip(TERMS, values[TERM_COLUMNS], strict=True))
-        if self.info_loads:
-            info.update(self._loads())
+        if self.info_loads:  # component loads (McPherson), imported only when asked for
+            from ..models.mcpherson_loads import env_loads
+
+            info.update(env_loads(self))
         if self._sensors is not None:
             self._sensors.step(self.batch, [0], (self.np_random,))
-        return self._observation(), values[0], False, truncated, info
+        return self._observation(), self._relative(values[0], info), False, truncated, info
 
-    def _loads(self) -> dict[str, float]:
-        """Component loads of the McPherson linkage now (asked for with ``info_loads=True``)."""
-        from ..models.mcpherson_loads import component_loads
-
-        x = self.get_state()["x"]
-        out = self.outputs(x, self._k)
-        i = self._k * self.integrator.points_per_step
-        zd = float(self.batch.road_zd[0, i])
-        loads = component_loads(
-            x[:-1], out["actuator_force_n"], out["road_height_m"], zd, self.params
-        )
-        return {k: float(v) for k, v in loads.items()}
+    def _relative(self, reward: float, info: dict[str, Any]) -> float:
+        """``reward``, divided by the passive car's cost with ``reward_normalization``."""
+        if not self._passive:
+            return reward
+        info["passive_cost"] = cost = float(self.batch.passive_cost[0])
+        return reward / cost
 
     def _info(self, values: list[float]) -> dict[str, Any]:
         """Info dict from a kernel ``info`` row (as a list)."""

@@ -75,8 +75,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .._validation import check_integer
-from .attributes import env_attributes
-from .checks import check_actions
+from .attributes import vector_attribute
+from .checks import check_actions, scale_actions
 from .episode import EpisodeBatch, info_columns
 from .mcpherson import McPhersonEnv
 from .quarter_car import QuarterCarEnv
@@ -140,6 +140,8 @@ class SuspensionVectorEnv(VectorEnv):
         self._started = False
         self._info_keys, self._info_columns = config.info_keys, info_columns(config.info_keys)
         self._sensors = SensorLayer(config, self.num_envs)  # the sensor options (.sensors)
+        scale = config.action_scale  # the training options (action and reward scales)
+        self._scale = None if scale == 1.0 else np.float32(scale)
 
     # ------------------------------------------------------------------ randomness
     # per env, where VectorEnv has one generator (as SyncVectorEnv's get_attr("np_random") gives)
@@ -190,6 +192,7 @@ class SuspensionVectorEnv(VectorEnv):
         self.batch.mode[:] = SKIP
         self.starts.commit(envs, drawn)
         self.batch.run(self.parallel)
+        self.batch.run_passive(envs, self.parallel)
         self._autoreset[envs] = False
         self._add_noise(envs)
         self._sensors.advance(self.batch, envs, (), self.starts.generator)
@@ -225,7 +228,8 @@ class SuspensionVectorEnv(VectorEnv):
         if not self._started:
             raise RuntimeError("call reset() before step()")
         batch = self.batch
-        a = check_actions(actions, self.num_envs)
+        n, scale = self.num_envs, self._scale
+        a = check_actions(actions, n) if scale is None else scale_actions(actions, scale, n)
         restart = self._autoreset
         if not np.all(np.isfinite(a[~restart])):
             raise ValueError("actions must be finite (NaN or inf given)")
@@ -234,10 +238,13 @@ class SuspensionVectorEnv(VectorEnv):
         np.clip(a, -1.0, 1.0, out=batch.actions)
         self.starts.commit(envs, drawn)
         self.batch.run(self.parallel)
+        batch.run_passive(envs, self.parallel)
         failed = batch.flags[:, 0] > 0
         truncated = batch.flags[:, 1] > 0
         rewards = batch.info[:, 0].copy()
         rewards[failed] = -self.config.reward_weights.failure
+        if batch.passive:
+            rewards /= batch.passive_cost
         self._add_noise(np.flatnonzero(~failed))
         stepped = np.flatnonzero(~(failed | restart))
         self._sensors.advance(self.batch, envs, stepped, self.starts.generator)
@@ -258,7 +265,12 @@ class SuspensionVectorEnv(VectorEnv):
     def _infos(self, started, stepped, failed) -> dict[str, Any]:
         penalty = -self.config.reward_weights.failure
         keys = (self._info_keys, self._info_columns)
-        return sync_infos(self.batch, keys, penalty, started, stepped, failed)
+        infos = sync_infos(self.batch, keys, penalty, started, stepped, failed)
+        if self.batch.passive:  # every env has it (reset or step), as PassiveRelativeReward's
+            has = started | stepped | (False if failed is None else failed)
+            infos["passive_cost"] = np.where(has, self.batch.passive_cost, 0.0)
+            infos["_passive_cost"] = has
+        return infos
 
     # ------------------------------------------------------------------ access
     @property
@@ -283,23 +295,8 @@ class SuspensionVectorEnv(VectorEnv):
         return tuple(self.batch.params)
 
     def get_attr(self, name: str) -> tuple[Any, ...]:
-        """Attribute ``name`` of every env as the single envs have it: ``(episode_)params``,
-        ``np_random`` per env; ``config``, its shortcuts (``env_attributes``), spaces shared."""
-        if name in ("params", "episode_params"):
-            return tuple(self.batch.params)
-        if name == "np_random":
-            return self.np_random
-        shared = env_attributes(self.config)
-        shared.update(
-            config=self.config,
-            render_mode=None,
-            model=self.env_class.model,
-            observation_space=self.single_observation_space,
-            action_space=self.single_action_space,
-        )
-        if name not in shared:
-            raise AttributeError(f"the suspension envs have no shared attribute {name!r}")
-        return (shared[name],) * self.num_envs
+        """Attribute ``name`` of every env as the single envs have it (:func:`vector_attribute`)."""
+        return vector_attribute(self, name)
 
 
 def _prefer_sleeping_threads() -> None:

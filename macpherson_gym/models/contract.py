@@ -19,7 +19,8 @@ not; an entry point taking arrays only, which calls a generic, inlined body with
 functions, is): ``evaluate_loop`` (``model_kernel.evaluate_body``, the numpy API's loop),
 ``derivative_rows`` and ``step_rows`` (``sim_kernel.derivative_body``, ``step_body``),
 ``step_serial`` and ``step_parallel`` (``step_kernel.step_env_of``), with the signatures of the
-shipped ones, each a call of one line. The two shipped models share one set (``model_kernel``'s
+shipped ones, each a call of one line; ``passive_serial`` and ``passive_parallel``
+(``envs.passive_kernel.passive_cost_of``) only for ``reward_normalization="passive"``. The two shipped models share one set (``model_kernel``'s
 dispatch by ``MODEL_ID``, so both have four states; their entry points are those of
 ``model_kernel``, ``sim_kernel`` and ``step_kernel``, found when the model has no ``KERNELS``).
 A new model names the module of its entry points in ``KERNELS`` (a dotted module name, imported

@@ -55,7 +55,7 @@ from .kernel_support import G
 from .mcpherson_kinematics import STRUT_LOWER_POINT_FRACTION, linkage_pose
 from .mcpherson_params import McPhersonParams
 
-__all__ = ["LOAD_NAMES", "component_loads", "free_body_residual_n"]
+__all__ = ["LOAD_NAMES", "component_loads", "env_loads", "free_body_residual_n"]
 
 #: Keys of :func:`component_loads` (and of the env's ``info`` with ``info_loads=True``).
 LOAD_NAMES = ("arm_force_n", "strut_force_n", "strut_side_force_n", "strut_moment_nm")
@@ -157,3 +157,14 @@ def free_body_residual_n(state, force_n, road_z_m, road_zdot_mps, params: McPher
     """
     state = np.asarray(state, dtype=float)
     return _balance(state, force_n, road_z_m, road_zdot_mps, params).residual
+
+
+def env_loads(env) -> dict[str, float]:
+    """Component loads [N] of a McPherson env's linkage now, as its info dict has them with
+    ``info_loads=True`` (``env``: the unwrapped ``McPhersonEnv``, inside an episode)."""
+    x = env.get_state()["x"]
+    k = int(env.batch.counters[0, 0])
+    out = env.outputs(x, k)
+    zd = float(env.batch.road_zd[0, k * env.integrator.points_per_step])
+    loads = component_loads(x[:-1], out["actuator_force_n"], out["road_height_m"], zd, env.params)
+    return {name: float(v) for name, v in loads.items()}

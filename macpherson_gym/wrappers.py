@@ -45,10 +45,16 @@ import gymnasium as gym
 import numpy as np
 
 from ._validation import check_range
-from .envs.checks import check_speed
+from .envs.checks import PASSIVE_COST_FLOOR, check_speed
 from .road_spec import road_from_spec
 
-__all__ = ["RoadDistribution", "PassiveRelativeReward", "ActionScale", "passive_episode_cost"]
+__all__ = [
+    "RoadDistribution",
+    "PassiveRelativeReward",
+    "ActionScale",
+    "passive_episode_cost",
+    "PASSIVE_COST_FLOOR",
+]
 
 
 class RoadDistribution(gym.Wrapper):
@@ -120,7 +126,7 @@ class PassiveRelativeReward(gym.Wrapper):
         If ``min_cost`` is out of range.
     """
 
-    def __init__(self, env: gym.Env, min_cost: float = 0.01) -> None:
+    def __init__(self, env: gym.Env, min_cost: float = PASSIVE_COST_FLOOR) -> None:
         super().__init__(env)
         check_range("min_cost", min_cost, 0.0, 1e3, low_open=True)
         self.min_cost = float(min_cost)

@@ -34,6 +34,8 @@ __all__ = [
     "train_seed",
     "make_env",
     "make_train_env",
+    "native_options",
+    "native_vec_env",
     "make_eval_env",
     "normalize",
     "episode_costs",
@@ -108,7 +110,8 @@ def make_train_env(
     """``n_envs`` training envs in an SB3 vector env, episode statistics in ``monitor_file``.
 
     ``vec`` is ``"dummy"`` (one process), ``"subproc"`` (one process per env) or ``"native"``
-    (the library's batched vector env through its SB3 adapter, see :func:`native_vec_env`).
+    (the library's batched vector env through its SB3 adapter, see :func:`native_vec_env`, with
+    the wrappers as env options, :func:`native_options`: the same rollouts as ``"dummy"``).
     ``wrappers`` (the YAML's ``env_wrapper``, as :class:`train.config.Hyperparams` holds it)
     wrap each env in order; the episode statistics are those of the wrapped reward.
     """
@@ -118,15 +121,45 @@ def make_train_env(
         raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
     env_id = check_env_id(env_id)
     if vec == "native":
-        if wrappers:
-            raise ValueError("--vec native runs the batched env itself: no env_wrapper with it")
-        venv = native_vec_env(env_id, n_envs, env_kwargs)
+        venv = native_vec_env(env_id, n_envs, {**env_kwargs, **native_options(wrappers)})
     else:
         make = partial(make_env, env_id, env_kwargs, wrappers)
         fns: list[Callable[[], gym.Env]] = [make] * n_envs
         venv = SubprocVecEnv(fns) if vec == "subproc" else DummyVecEnv(fns)
     monitor_file.parent.mkdir(parents=True, exist_ok=True)
     return VecMonitor(venv, str(monitor_file))
+
+
+def native_options(wrappers: Sequence[tuple[type, dict]]) -> dict[str, Any]:
+    """The env options that do what ``wrappers`` do, for the native vector env (which has no
+    per-env wrappers): :class:`~macpherson_gym.wrappers.RoadDistribution` gives ``road`` and
+    ``speed``, :class:`~macpherson_gym.wrappers.PassiveRelativeReward`
+    ``reward_normalization="passive"`` and ``passive_cost_floor``, and
+    :class:`~macpherson_gym.wrappers.ActionScale` ``action_scale``; the same episodes, rewards
+    and actions, bit for bit (``tests/envs/test_training_options.py``).
+
+    Raises
+    ------
+    ValueError
+        For another wrapper (it has no env option).
+    """
+    from macpherson_gym import wrappers as w
+
+    options: dict[str, Any] = {}
+    for cls, kwargs in wrappers:
+        if cls is w.RoadDistribution:
+            options.update({k: v for k, v in kwargs.items() if v is not None})
+        elif cls is w.PassiveRelativeReward:
+            floor = kwargs.get("min_cost", w.PASSIVE_COST_FLOOR)
+            options.update(reward_normalization="passive", passive_cost_floor=floor)
+        elif cls is w.ActionScale:
+            options["action_scale"] = kwargs.get("scale", 1.0)
+        else:
+            raise ValueError(
+                f"--vec native runs the env_wrapper entries as env options; {cls.__name__} has "
+                "none (use --vec dummy or subproc)"
+            )
+    return options
 
 
 def native_vec_env(env_id: str, n_envs: int, env_kwargs: dict[str, Any]) -> VecEnv:

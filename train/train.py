@@ -133,8 +133,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--vec",
         choices=envs.VEC_KINDS,
         default="dummy",
-        help="vector env of the training envs (native: the batched env, which takes no "
-        "env_wrapper; add --params env_wrapper:None)",
+        help="vector env of the training envs (native: the batched env, one compiled call per "
+        "step, with the env_wrapper entries as env options: the same rollouts as dummy)",
     )
     p.add_argument(
         "--threads", type=int, default=1, help="torch threads (1 is fastest for small nets)"
@@ -178,11 +178,12 @@ def check_setup(
     from macpherson_gym.wrappers import RoadDistribution
 
     env_id, env_kwargs = config["env_id"], config["env_kwargs"]
-    if vec == "native" and hp.env_wrappers:
-        raise ValueError("--vec native runs the batched env itself: no env_wrapper with it")
+    if "action_scale" in env_kwargs:  # the exported policy must hold it: a wrapper's
+        raise runs.RunError("--env-kwargs action_scale: give it as the ActionScale env_wrapper")
     try:
         if vec == "native":
-            envs.native_vec_env(env_id, 1, env_kwargs).close()
+            native = {**env_kwargs, **envs.native_options(hp.env_wrappers)}
+            envs.native_vec_env(env_id, 1, native).close()
         env = envs.make_env(env_id, env_kwargs, hp.env_wrappers)
         env.reset(seed=envs.train_seed(config["seed"], hp.n_envs))
         spaces = runs.spaces_of(env)

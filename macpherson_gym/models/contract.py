@@ -20,9 +20,10 @@ functions, is): ``evaluate_loop`` (``model_kernel.evaluate_body``, the numpy API
 ``derivative_rows`` and ``step_rows`` (``sim_kernel.derivative_body``, ``step_body``),
 ``step_serial`` and ``step_parallel`` (``step_kernel.step_env_of``), with the signatures of the
 shipped ones, each a call of one line; ``passive_serial`` and ``passive_parallel``
-(``envs.passive_kernel.passive_cost_of``) only for ``reward_normalization="passive"``. The two shipped models share one set (``model_kernel``'s
-dispatch by ``MODEL_ID``, so both have four states; their entry points are those of
-``model_kernel``, ``sim_kernel`` and ``step_kernel``, found when the model has no ``KERNELS``).
+(``envs.passive_kernel.passive_cost_of``) only for ``reward_normalization="passive"``. The two
+shipped models share one set (``model_kernel``'s dispatch by ``MODEL_ID``, so both have four
+states; their entry points are those of ``model_kernel``, ``sim_kernel``, ``step_kernel`` and
+``passive_kernel``, found when the model has no ``KERNELS``).
 A new model names the module of its entry points in ``KERNELS`` (a dotted module name, imported
 when first asked for: ``step_kernel.kernels_for``, ``sim_kernel.row_kernels``,
 ``model_kernel.kernel_module``), sets ``MODEL_ID`` to the variant its kernels are compiled for (0

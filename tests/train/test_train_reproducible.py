@@ -36,10 +36,11 @@ def test_same_seed_same_weights(tmp_path, algo):
 
 
 @pytest.mark.slow
-def test_native_vector_env_trains_as_dummy(tmp_path):
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_native_vector_env_trains_as_dummy(tmp_path, algo):
+    """The shipped hyperparameters' env_wrapper (road distribution, passive-relative reward,
+    SAC's action scale) run as env options in the batched env: the same weights as dummy."""
     pytest.importorskip("macpherson_gym.vector.sb3")
     env = ["--env", "macpherson_gym/McPherson-v0", "--eval-freq", "128"]
-    # the batched env takes no per-env wrappers: train both without the YAML's env_wrapper
-    dummy, native = (_train(tmp_path / v, "ppo", *env, "--vec", v, params=" env_wrapper:None")
-                     for v in ("dummy", "native"))  # fmt: skip
+    dummy, native = (_train(tmp_path / v, algo, *env, "--vec", v) for v in ("dummy", "native"))
     _assert_same(dummy, native)

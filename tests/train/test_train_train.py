@@ -106,8 +106,8 @@ def test_a_changed_env_on_resume_is_one_error(tiny_runs, copy_run, one_error):
         (["--params", "env_wrapper:[{'macpherson_gym.wrappers.RoadDistribution': "
           "{'rode': 1}}]"], "rode"),
         (["--params", "n_steps:1"], "n_steps"),
-        (["--vec", "native"], "no env_wrapper"),
         (["--env-kwargs", '{"speed": 10.0}'], "RoadDistribution"),
+        (["--env-kwargs", '{"action_scale": 0.5}'], "ActionScale env_wrapper"),
         (["--env-kwargs", "[1, 2]"], "must be a JSON object"),
         (["--env-kwargs", "{"], "not valid JSON"),
     ],

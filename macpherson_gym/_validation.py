@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -35,6 +36,11 @@ def check_range(
     low_open, high_open : bool
         Exclude the bound itself.
     """
+    if isinstance(value, float) and math.isfinite(value):  # the common case, checked at once
+        if (value > low if low_open else value >= low) and (
+            value < high if high_open else value <= high
+        ):
+            return
     lo = "(" if low_open else "["
     hi = ")" if high_open else "]"
     allowed = f"{lo}{low:g}, {high:g}{hi}"

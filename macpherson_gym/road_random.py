@@ -6,6 +6,7 @@ to ``realize`` or ``sample`` (the env's ``np_random``).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +39,7 @@ MAX_FFT_POINTS = 2**25
 FFT_SIZES = ("even", "fast")
 
 
+@functools.lru_cache(maxsize=1024)  # asked for at every episode start, for a few lengths
 def fast_length(n: int) -> int:
     """The smallest even number >= ``n`` with no prime factor above 5 (a fast FFT length)."""
     best, p2 = 2 * n + 2, 2
@@ -126,11 +128,16 @@ class ISO8608(Concrete):
         amplitude = np.zeros_like(freqs)
         amplitude[band] = np.sqrt(2.0 * iso8608_psd(freqs[band], self.road_class) / (n_fft * dx))
         phase = rng.uniform(0.0, 2.0 * np.pi, size=freqs.size)
-        spectrum = 0.5 * n_fft * amplitude * np.exp(1j * phase)
+        # zero outside the band (the complex exponential only inside: the same transforms, bit
+        # for bit, as amplitude times it everywhere, the tests' stored rollouts check)
+        spectrum = np.zeros(freqs.size, dtype=complex)
+        spectrum[band] = 0.5 * n_fft * amplitude[band] * np.exp(1j * phase[band])
         if x_m[0] != 0.0:
             spectrum = spectrum * np.exp(2j * np.pi * freqs * x_m[0])
         z = np.fft.irfft(spectrum, n=n_fft)[: x_m.size]
-        slope = np.fft.irfft(2j * np.pi * freqs * spectrum, n=n_fft)[: x_m.size]
+        rate = np.zeros_like(spectrum)
+        rate[band] = 2j * np.pi * freqs[band] * spectrum[band]
+        slope = np.fft.irfft(rate, n=n_fft)[: x_m.size]
         return z, slope
 
 

@@ -289,7 +289,8 @@ class Sum(Concrete):
 
     def __post_init__(self) -> None:
         parts = tuple(self.parts) if isinstance(self.parts, (tuple, list)) else ()
-        if not parts or not all(isinstance(r, Road) for r in parts):
+        # the package's roads first (a protocol's isinstance is slow; a sum is made per episode)
+        if not parts or not all(isinstance(r, Concrete) or isinstance(r, Road) for r in parts):
             raise ValueError("parts must be a non-empty tuple of roads")
         object.__setattr__(self, "parts", parts)  # a list would not hash
 

@@ -183,8 +183,11 @@ class EpisodeBatch:
         config = self.config
         options = dict(options or {})
         reject_unknown("reset option", options, RESET_OPTIONS)
-        road = road_from_spec(options.get("road", config.road), "options['road']")
-        lo, hi = check_speed(options.get("speed", config.speed), "options['speed']")
+        road, (lo, hi) = config.road, config.speed  # checked when the config was made
+        if "road" in options:
+            road = road_from_spec(options["road"], "options['road']")
+        if "speed" in options:
+            lo, hi = check_speed(options["speed"], "options['speed']")
         speed = float(rng.uniform(lo, hi)) if hi > lo else lo
         nominal = config.params
         scaled = {k: getattr(nominal, k) * rng.uniform(*r) for k, r in config.randomize}

@@ -220,6 +220,17 @@ class EpisodeBatch:
         self.params[i], self.roads[i], self.speeds[i] = episode.params, episode.road, episode.speed
         self.mode[i] = step_kernel.START
 
+    def serial_entry(self) -> Any:
+        """The serial kernel's compiled entry point for this batch's argument types, which a
+        call with :attr:`kernel_args` runs without numba's type dispatch (~0.2 us of the single
+        env's step); not picklable: bind it again in a copy."""
+        import numba
+
+        serial = self.kernels[0]
+        if not isinstance(serial, numba.core.registry.CPUDispatcher):
+            return serial
+        return serial.compile(tuple(numba.typeof(a) for a in self.kernel_args))
+
     def run(self, parallel: bool = False) -> None:
         """One kernel call (``mode`` says what it does with each env), then ``mode`` to STEP.
 

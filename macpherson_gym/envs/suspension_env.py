@@ -134,9 +134,15 @@ class SuspensionEnv(gym.Env):
 
     def _bind_rows(self) -> None:
         # this env's rows of the kernel's arrays (views), bound once for a lean step()
-        self._kernel_args, self._step = self.batch.kernel_args, self.batch.kernels[0]
+        self._kernel_args, self._step = self.batch.kernel_args, self.batch.serial_entry()
         self._actions, self._ints_row = self.batch.actions, self.batch.ints[0]
         self._info_row, self._obs_row = self.batch.info[0], self.batch.obs[0]
+
+    def __getstate__(self) -> dict[str, Any]:
+        # copy.deepcopy and pickle: the compiled entry point is bound again, not copied
+        state = self.__dict__.copy()
+        del state["_step"]
+        return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         # copy.deepcopy and pickle: rebind the row views to the copy's own arrays
@@ -176,16 +182,17 @@ class SuspensionEnv(gym.Env):
             penalty = -self.weights.failure
             info = {"failure": self.batch.failure_reason(0), "reward_terms": {"failure": penalty}}
             return self._last_obs, self._relative(penalty, info), True, truncated, info
-        values = self._info_row.tolist()
-        info = self._info(values)
-        info["reward_terms"] = dict(zip(TERMS, values[TERM_COLUMNS], strict=True))
+        values = self._info_row.tolist()  # (zips of lengths fixed by the config: not strict)
+        info = dict(zip(self._info_keys, self._pick_info(values)))  # noqa: B905
+        info["reward_terms"] = dict(zip(TERMS, values[TERM_COLUMNS]))  # noqa: B905
         if self.info_loads:  # component loads (McPherson), imported only when asked for
             from ..models.mcpherson_loads import env_loads
 
             info.update(env_loads(self))
         if self._sensors is not None:
             self._sensors.step(self.batch, [0], (self.np_random,))
-        return self._observation(), self._relative(values[0], info), False, truncated, info
+        reward = self._relative(values[0], info) if self._passive else values[0]
+        return self._observation(), reward, False, truncated, info
 
     def _relative(self, reward: float, info: dict[str, Any]) -> float:
         """``reward``, divided by the passive car's cost with ``reward_normalization``."""

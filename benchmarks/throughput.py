@@ -2,14 +2,17 @@
 
 ``python -m benchmarks.throughput [--quick] [--out results/throughput.md]`` measures
 
-- ``McPherson-v0`` and ``QuarterCar-v0`` single envs through ``gym.make`` against
+- ``McPherson-v1`` and ``QuarterCar-v1`` single envs through ``gym.make`` against
   ``Pendulum-v1`` through ``gym.make`` (target: at least 2x its steps/s), with a per-step
   breakdown (wrappers, kernel, action check, observation, info, reset);
 - the native vector env at N = 1, 64, 1024, 8192 against ``CartPole-v1``'s vector env (target:
-  1 000 000 env-steps/s at N = 1024), inside episodes and amortised over whole episodes
-  (autoreset with road synthesis), with the road memory;
+  1 000 000 env-steps/s at N = 1024 over whole episodes), inside episodes and over whole
+  episodes (autoresets with road synthesis, best of 3), with the road memory;
+- training on the batched env (:mod:`.throughput_training`): McPherson-v1 at N = 1024 over
+  whole episodes with the training distribution and the passive normaliser (target: 500 000),
+  and SB3 PPO frames/s through ``--vec native`` against ``DummyVecEnv``, same envs and network;
 - the real-time factor (simulated seconds per wall second);
-- SB3 PPO frames/s on ``McPherson-v0`` against ``Pendulum-v1`` (target: at least 90 %);
+- SB3 PPO frames/s on ``McPherson-v1`` against ``Pendulum-v1`` (target: at least 90 %);
 - the warm start of a fresh process (kernels cached: import, ``gym.make``, reset, first step;
   target: under 1 s) and the first-call compile time (empty cache);
 - the RK4 substep's accuracy on a bump against a tight ``solve_ivp`` (:mod:`.substeps`).
@@ -32,8 +35,9 @@ import numpy as np
 
 from . import substeps
 from . import throughput_cases as cases
+from . import throughput_training as training
 
-IDS = ("macpherson_gym/McPherson-v0", "macpherson_gym/QuarterCar-v0")
+IDS = ("macpherson_gym/McPherson-v1", "macpherson_gym/QuarterCar-v1")
 SIZES = (1, 64, 1024, 8192)
 DT_S = 0.01  # [s] control period of both envs
 
@@ -58,7 +62,7 @@ def _single(quick: bool) -> list[str]:
         )
     lines += [
         "",
-        "Target: McPherson-v0 >= 2.0x Pendulum-v1. Real-time factor: simulated seconds "
+        "Target: McPherson-v1 >= 2.0x Pendulum-v1. Real-time factor: simulated seconds "
         "(10 ms per step) per wall second.",
         "",
     ]
@@ -97,8 +101,8 @@ def _vector(quick: bool) -> list[str]:
     lines = [
         "## Vector env (`gym.make_vec`, native) against CartPole-v1's vector env",
         "",
-        "| N | env | env-steps/s in episode | with autoreset (amortised) | us per batch step "
-        "| of which infos | episode start (all N) [s] | road memory [MB] | CartPole-v1 "
+        "| N | env | env-steps/s in episode | over whole episodes (autoresets) | us per batch "
+        "step | of which infos | episode start (all N) [s] | road memory [MB] | CartPole-v1 "
         "env-steps/s |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -107,17 +111,63 @@ def _vector(quick: bool) -> list[str]:
         cartpole = cases.cartpole_vector_rate(n, 4 * steps)
         for env_id in IDS:
             r = cases.vector_env_rates(env_id, n, steps)
+            whole = "-" if quick and n > 64 else f"{training.episode_rate(env_id, n, {}):,.0f}"
             lines.append(
-                f"| {n} | {env_id.split('/')[1]} | {r['rate']:,.0f} | {r['amortised']:,.0f} | "
+                f"| {n} | {env_id.split('/')[1]} | {r['rate']:,.0f} | {whole} | "
                 f"{r['step'] * 1e6:,.0f} | {(r['step'] - r['step_arrays']) * 1e6:,.0f} | "
                 f"{r['reset']:.2f} | {r['road_bytes'] / 1e6:,.0f} | {cartpole:,.0f} |"
             )
     lines += [
         "",
-        "Target: >= 1 000 000 env-steps/s at N = 1024. `in episode`: batch steps with no "
-        "episode ending; `with autoreset`: over whole 1000-step episodes, each env starting "
-        "its next episode (new random road, realised by FFT) once per episode; road memory: "
+        "Target: McPherson-v1 >= 1 000 000 env-steps/s at N = 1024 over whole episodes. `in "
+        "episode`: batch steps with no episode ending; `over whole episodes`: the 1001 batch "
+        "steps of 1000-step episodes with the default distribution, every env starting its "
+        "next episode (new random road, realised by FFT) on the last, best of 3; road memory: "
         'the realised roads (float64; `road_dtype="float32"` halves it).',
+        "",
+    ]
+    return lines
+
+
+def _training(quick: bool) -> list[str]:
+    """The training distribution in the batched env, and SB3 PPO native against dummy."""
+    env_id, n = IDS[0], 1024
+    options = training.training_options()
+    default = training.episode_rate(env_id, n, {}, 1 if quick else 3)
+    rates = {
+        "default distribution": default,
+        "training distribution": training.episode_rate(
+            env_id, n, {**options, "reward_normalization": "none"}, 1 if quick else 3
+        ),  # fmt: skip
+        "training distribution + passive normaliser": training.episode_rate(
+            env_id, n, options, 1 if quick else 3
+        ),
+    }
+    lines = [
+        f"## Training on the batched env ({env_id}, N = {n}, whole episodes with autoresets)",
+        "",
+        "| episodes | env-steps/s | vs default |",
+        "|---|---|---|",
+        *(f"| {k} | {v:,.0f} | {v / default:.2f} |" for k, v in rates.items()),
+        "",
+        "Training distribution: `train/hyperparams/ppo.yml`'s (ISO A-D, events of 2-10 cm in "
+        "30 % of the episodes, 5-30 m/s) on the v1 synthesis, as env options "
+        "(`benchmarks/throughput_training.py`); the passive normaliser plays each new episode "
+        'once with zero command (`reward_normalization="passive"`). Target >= 500 000.',
+        "",
+    ]
+    steps = 8192 if quick else 16384
+    fps = training.ppo_rates(env_id, 8, steps)
+    lines += [
+        f"### SB3 PPO frames/s, 8 envs, `ppo.yml`'s settings and 64x64 network ({steps} steps)",
+        "",
+        "| vector env | frames/s | vs DummyVecEnv |",
+        "|---|---|---|",
+        *(f"| {k} | {v:,.0f} | {v / fps['DummyVecEnv']:.2f} |" for k, v in fps.items()),
+        "",
+        "`native`: `--vec native` (the batched env through the SB3 adapter, the wrappers as env "
+        "options); `DummyVecEnv`: SB3's, of wrapped single envs. Both give the same rollouts "
+        "and weights; PPO's 10 epochs of gradient steps per 8192 frames take most of the time.",
         "",
     ]
     return lines
@@ -205,7 +255,7 @@ def main(argv: list[str] | None = None) -> str:
         f"at start {_load()}{' (--quick)' if args.quick else ''}.",
         "",
     ]
-    sections = [_single, _vector, _ppo, _start]
+    sections = [_single, _vector, _training, _ppo, _start]
     lines = head
     for section in sections:
         part = section(args.quick)

@@ -23,7 +23,7 @@ from typing import Any, NoReturn
 import numpy as np
 import yaml
 
-import macpherson_gym
+import macpherson_gym  # noqa: F401  (registers the envs)
 
 __all__ = [
     "RunError",
@@ -85,12 +85,17 @@ def check_env_id(env_id: Any) -> str:
     >>> check_env_id("runs.evil:macpherson_gym/QuarterCar-v0")
     Traceback (most recent call last):
     ...
-    train.runs.RunError: env id 'runs.evil:macpherson_gym/QuarterCar-v0' is not one of \
-['macpherson_gym/McPherson-v0', 'macpherson_gym/QuarterCar-v0']
+    train.runs.RunError: env id 'runs.evil:macpherson_gym/QuarterCar-v0' is not a registered \
+macpherson_gym id (macpherson_gym.versions.ENV_IDS: McPherson-v0, McPherson-v1, ...)
     """
+    from macpherson_gym.versions import ENV_IDS
+
     name = env_id.removeprefix("macpherson_gym:") if isinstance(env_id, str) else env_id
-    if name not in macpherson_gym._ENVS:
-        raise RunError(f"env id {env_id!r} is not one of {sorted(macpherson_gym._ENVS)}")
+    if name not in ENV_IDS:
+        raise RunError(
+            f"env id {env_id!r} is not a registered macpherson_gym id "
+            "(macpherson_gym.versions.ENV_IDS: McPherson-v0, McPherson-v1, ...)"
+        )
     return str(name)
 
 

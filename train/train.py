@@ -55,7 +55,7 @@ from train.export import action_scale_of, export_policy
 __all__ = ["ALGOS", "ENV_IDS", "default_run_dir", "main"]
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
-ENV_IDS = tuple(macpherson_gym._ENVS)
+ENV_IDS = tuple(macpherson_gym.versions.ENV_IDS)  # every id; hyperparameters per id
 FIXED_ON_RESUME = "algo env seed n_envs env_kwargs params hyperparams run_dir eval_episodes".split()
 
 

@@ -72,10 +72,8 @@ class SB3VecEnv(VecEnv):
     def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, terminated, truncated = self.venv.step_arrays(self._actions)
         dones = terminated | truncated
-        infos: list[dict[str, Any]] = [
-            {"TimeLimit.truncated": bool(tr and not te)}
-            for te, tr in zip(terminated, truncated, strict=True)
-        ]
+        cut = (truncated & ~terminated).tolist()  # Python bools: one dict each, ~50 ns
+        infos: list[dict[str, Any]] = [{"TimeLimit.truncated": flag} for flag in cut]
         ended = np.flatnonzero(dones)
         if ended.size:
             for i in ended:

@@ -53,7 +53,7 @@ def test_env_ids_of_other_modules_are_refused(
     config["env_id"] = "runs.evil.payload:macpherson_gym/QuarterCar-v0"
     (run / "config.yml").write_text(yaml.safe_dump(config))
     for name, attempt in _attempts(run, tmp_path / "out").items():
-        assert "is not one of" in one_error(attempt), name
+        assert "is not a registered" in one_error(attempt), name
         assert not marker.exists(), name
     res = subprocess.run(  # the real `python -m train.curves` too
         [sys.executable, "-m", "train.curves", "runs/evil", "--out", "out"], cwd=tmp_path,

@@ -132,9 +132,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument(
         "--vec",
         choices=envs.VEC_KINDS,
-        default="dummy",
-        help="vector env of the training envs (native: the batched env, one compiled call per "
-        "step, with the env_wrapper entries as env options: the same rollouts as dummy)",
+        default="native",
+        help="vector env of the training envs (default native: the batched env, one compiled "
+        "call per step, with the env_wrapper entries as env options: the same rollouts and "
+        "weights as dummy, SB3's DummyVecEnv of wrapped envs)",
     )
     p.add_argument(
         "--threads", type=int, default=1, help="torch threads (1 is fastest for small nets)"
@@ -181,10 +182,10 @@ def check_setup(
     if "action_scale" in env_kwargs:  # the exported policy must hold it: a wrapper's
         raise runs.RunError("--env-kwargs action_scale: give it as the ActionScale env_wrapper")
     try:
+        env = envs.make_env(env_id, env_kwargs, hp.env_wrappers)  # the wrappers' own checks
         if vec == "native":
             native = {**env_kwargs, **envs.native_options(hp.env_wrappers)}
             envs.native_vec_env(env_id, 1, native).close()
-        env = envs.make_env(env_id, env_kwargs, hp.env_wrappers)
         env.reset(seed=envs.train_seed(config["seed"], hp.n_envs))
         spaces = runs.spaces_of(env)
         env_config = env.unwrapped.config.to_dict()

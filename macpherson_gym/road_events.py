@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validation import check_range
-from .road_shapes import Bump, Concrete, Pothole, Road, Step
+from .road_shapes import Bump, Concrete, Pothole, Road, Step, window
 
 __all__ = ["Hump", "EVENT_KINDS", "EVENT_RANGES", "draw_event", "make_event"]
 
@@ -63,10 +63,11 @@ class Hump(Concrete):
         h, half = self.height, 0.5 * self.length
         radius = (half**2 + h**2) / (2.0 * h)  # the circle through both ends and the top
         u = np.asarray(x_m, dtype=float) - (self.start_m + half)
-        inside = np.abs(u) < half
-        root = np.sqrt(np.where(inside, radius**2 - u**2, radius**2))
-        z = np.where(inside, root - (radius - h), 0.0)
-        slope = np.where(inside, -u / root, 0.0)
+        z, slope = np.zeros(u.shape), np.zeros(u.shape)
+        on = window(np.abs(u) < half)  # the hump's points (the rest of the road is flat)
+        root = np.sqrt(radius**2 - u[on] ** 2)
+        z[on] = root - (radius - h)
+        slope[on] = -u[on] / root
         return z, slope
 
 

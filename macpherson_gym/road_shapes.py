@@ -40,6 +40,13 @@ class Road(Protocol):
         ...
 
 
+def window(inside: np.ndarray) -> slice:
+    """The slice of the points where ``inside`` (one contiguous run on a monotone grid) holds:
+    an event's shape is evaluated there only, the same numbers as over the whole grid."""
+    where = np.flatnonzero(inside)
+    return slice(int(where[0]), int(where[-1]) + 1) if where.size else slice(0, 0)
+
+
 class Concrete:
     """A road that is its own episode's road: :meth:`sample` returns it and draws nothing."""
 
@@ -68,9 +75,10 @@ class _CosineEvent(Concrete):
         height = self._sign * getattr(self, self._size)
         length = max(self.length, resolution_s * speed_mps)
         s = (x_m - self.start_m) / length
-        inside = (s > 0.0) & (s < 1.0)
-        z = np.where(inside, 0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)), 0.0)
-        slope = np.where(inside, np.pi * height / length * np.sin(2.0 * np.pi * s), 0.0)
+        z, slope = np.zeros(s.shape), np.zeros(s.shape)
+        on = window((s > 0.0) & (s < 1.0))  # the event's points (the rest of the road is flat)
+        z[on] = 0.5 * height * (1.0 - np.cos(2.0 * np.pi * s[on]))
+        slope[on] = np.pi * height / length * np.sin(2.0 * np.pi * s[on])
         return z, slope
 
 

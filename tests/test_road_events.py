@@ -111,3 +111,30 @@ def test_event_ranges_override_the_kinds_ranges_and_keep_the_draw_order():
 def test_bad_event_ranges_raise(ranges, match):
     with pytest.raises(ValueError, match=match):
         Mix(event_ranges=ranges)
+
+
+def test_events_evaluated_on_their_window_give_the_whole_grid_bits():
+    """Bumps, potholes and humps compute their shape on their own points only: the same bits as
+    the shape written over the whole grid (zero outside), as the first releases computed it."""
+    draws = np.random.default_rng(2)
+    for _ in range(30):
+        x = np.arange(8001) * draws.uniform(0.005, 0.05)
+        start, length = draws.uniform(0.0, 150.0), draws.uniform(0.3, 3.0)
+        for event in (Bump(0.05, length, start), Pothole(0.07, length, start)):
+            sign, size = (1.0, 0.05) if isinstance(event, Bump) else (-1.0, 0.07)
+            s = (x - start) / max(length, 0.005 * 20.0)
+            inside = (s > 0.0) & (s < 1.0)
+            height, long = sign * size, max(length, 0.005 * 20.0)
+            z = np.where(inside, 0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)), 0.0)
+            slope = np.where(inside, np.pi * height / long * np.sin(2.0 * np.pi * s), 0.0)
+            got = event.realize(x, 20.0, None, 0.005)
+            assert got[0].tobytes() == z.tobytes() and got[1].tobytes() == slope.tobytes()
+        hump = Hump(0.07, max(length, 0.3), start)
+        h, half = hump.height, 0.5 * hump.length
+        radius = (half**2 + h**2) / (2.0 * h)
+        u = x - (start + half)
+        inside = np.abs(u) < half
+        root = np.sqrt(np.where(inside, radius**2 - u**2, radius**2))
+        got = hump.realize(x, 20.0, None, 0.005)
+        assert got[0].tobytes() == np.where(inside, root - (radius - h), 0.0).tobytes()
+        assert got[1].tobytes() == np.where(inside, -u / root, 0.0).tobytes()

@@ -51,3 +51,35 @@ def test_mix_draws_iso_roads_of_its_fft_size():
     assert road.parts[0].fft_size == "fast"
     with pytest.raises(ValueError, match="fft_size"):
         ISO8608(fft_size="slow")
+
+
+def _full_band(road, x_m, speed, rng):
+    """The synthesis written over every frequency (amplitude zero outside the band), as the v0
+    and first v1 releases computed it: the band-only code must give the same bits."""
+    from macpherson_gym.road_random import iso8608_psd
+
+    dx = x_m[1] - x_m[0]
+    n_fft = road.fft_points(dx, x_m.size)
+    freqs = np.fft.rfftfreq(n_fft, d=dx)
+    band = (freqs >= road.n_min) & (freqs <= min(road.n_max, road.max_frequency_hz / speed,
+                                                 0.5 / dx))  # fmt: skip
+    amplitude = np.zeros_like(freqs)
+    amplitude[band] = np.sqrt(2.0 * iso8608_psd(freqs[band], road.road_class) / (n_fft * dx))
+    spectrum = 0.5 * n_fft * amplitude * np.exp(1j * rng.uniform(0.0, 2.0 * np.pi, freqs.size))
+    if x_m[0] != 0.0:
+        spectrum = spectrum * np.exp(2j * np.pi * freqs * x_m[0])
+    z = np.fft.irfft(spectrum, n=n_fft)[: x_m.size]
+    return z, np.fft.irfft(2j * np.pi * freqs * spectrum, n=n_fft)[: x_m.size]
+
+
+@pytest.mark.parametrize("fft_size", FFT_SIZES)
+def test_band_only_synthesis_gives_the_full_band_bits(fft_size):
+    draws = np.random.default_rng(5)
+    for k in range(12):
+        road = ISO8608(str(draws.choice(list("ABCDE"))), fft_size=fft_size)
+        speed = float(draws.uniform(5.0, 30.0))
+        x_m = float(draws.choice([0.0, 3.7])) + np.arange(8001) * (0.5 * speed * 0.0025)
+        got = road.realize(x_m, speed, np.random.default_rng(k), 0.005)
+        want = _full_band(road, x_m, speed, np.random.default_rng(k))
+        for a, b in zip(got, want, strict=True):
+            assert a.tobytes() == b.tobytes(), (k, fft_size)

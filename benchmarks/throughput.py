@@ -156,6 +156,15 @@ def _training(quick: bool) -> list[str]:
         'once with zero command (`reward_normalization="passive"`). Target >= 500 000.',
         "",
     ]
+    passes = training.passive_pass_times(env_id)
+    lines += [
+        "### The passive normaliser, per episode",
+        "",
+        "| how | ms per episode |",
+        "|---|---|",
+        *(f"| {k} | {v * 1e3:.2f} |" for k, v in passes.items()),
+        "",
+    ]
     steps = 8192 if quick else 16384
     fps = training.ppo_rates(env_id, 8, steps)
     lines += [

@@ -22,7 +22,14 @@ import numpy as np
 
 import macpherson_gym  # noqa: F401  (registers the envs)
 
-__all__ = ["TRAINING_WRAPPERS", "PPO_SETTINGS", "training_options", "episode_rate", "ppo_rates"]
+__all__ = [
+    "TRAINING_WRAPPERS",
+    "PPO_SETTINGS",
+    "training_options",
+    "episode_rate",
+    "passive_pass_times",
+    "ppo_rates",
+]
 
 #: The training distribution of ``train/hyperparams/ppo.yml`` (ISO classes A-D, events of
 #: 2-10 cm in 30 % of the episodes, 5-30 m/s, the passive-relative reward) on the v1 envs'
@@ -77,6 +84,31 @@ def episode_rate(env_id: str, n_envs: int, options: dict[str, Any], repeats: int
         best = min(best, time.perf_counter() - start)
     venv.close()
     return n_envs * steps / best
+
+
+def passive_pass_times(env_id: str, repeats: int = 3) -> dict[str, float]:
+    """Wall time [s] of the passive normaliser per episode: the compiled pass
+    (``reward_normalization="passive"``) and the wrapper's (a copy of the env stepped with zero
+    actions from Python, :func:`~macpherson_gym.wrappers.passive_episode_cost`), best of
+    ``repeats``; both give the same number."""
+    from macpherson_gym.wrappers import passive_episode_cost
+
+    env = gym.make(env_id, reward_normalization="passive")
+    env.reset(seed=0)
+    plain = gym.make(env_id)
+    plain.reset(seed=0)
+    batch = env.unwrapped.batch
+    times = {"compiled pass": lambda: batch.run_passive([0]),
+             "wrapper (copy, Python steps)": lambda: passive_episode_cost(plain)}  # fmt: skip
+    out = {}
+    for name, run in times.items():
+        best = np.inf
+        for _ in range(repeats):
+            start = time.perf_counter()
+            run()
+            best = min(best, time.perf_counter() - start)
+        out[name] = best
+    return out
 
 
 def ppo_rates(env_id: str, n_envs: int, timesteps: int) -> dict[str, float]:

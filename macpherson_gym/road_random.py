@@ -6,6 +6,7 @@ to ``realize`` or ``sample`` (the env's ``np_random``).
 
 from __future__ import annotations
 
+import bisect
 import functools
 from dataclasses import dataclass
 
@@ -39,9 +40,11 @@ MAX_FFT_POINTS = 2**25
 FFT_SIZES = ("even", "fast")
 
 
-@functools.lru_cache(maxsize=1024)  # asked for at every episode start, for a few lengths
 def fast_length(n: int) -> int:
     """The smallest even number >= ``n`` with no prime factor above 5 (a fast FFT length)."""
+    lengths = _fast_lengths()
+    if n <= lengths[-1]:
+        return lengths[bisect.bisect_left(lengths, n)]
     best, p2 = 2 * n + 2, 2
     while p2 < best:  # 2^a (a >= 1) 3^b 5^c: walk the 3^b 5^c products for each power of 2
         p23 = p2
@@ -53,6 +56,23 @@ def fast_length(n: int) -> int:
             p23 *= 3
         p2 *= 2
     return best
+
+
+@functools.cache
+def _fast_lengths() -> list[int]:
+    """Every even 5-smooth number up to ``2 MAX_FFT_POINTS``, sorted (asked for at every
+    episode start, for lengths that change with the speed)."""
+    top, out, p2 = 2 * MAX_FFT_POINTS, [], 2
+    while p2 <= top:
+        p23 = p2
+        while p23 <= top:
+            m = p23
+            while m <= top:
+                out.append(m)
+                m *= 5
+            p23 *= 3
+        p2 *= 2
+    return sorted(out)
 
 
 def check_grid(road: Road, dx_m: float, n_points: int) -> None:

@@ -311,5 +311,6 @@ class Sum(Concrete):
         slope = np.zeros(np.shape(x_m))
         for road in self.parts:
             zi, si = road.realize(x_m, speed_mps, rng, resolution_s)
-            z, slope = z + zi, slope + si
+            z += zi  # in place: the same sums, no new arrays
+            slope += si
         return z, slope

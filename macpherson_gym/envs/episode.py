@@ -100,6 +100,11 @@ def _check_road_size(n: int, n_grid: int, itemsize: int) -> None:
         )
 
 
+def _on_grid(values: np.ndarray, shape: tuple[int]) -> np.ndarray:
+    """``values`` of the grid's ``shape`` (a road may give a constant; a wrong length raises)."""
+    return values if values.shape == shape else np.broadcast_to(values, shape)
+
+
 class EpisodeBatch:
     """Per-env arrays of ``n`` episodes of one env configuration (see :mod:`.step_kernel`).
 
@@ -206,8 +211,8 @@ class EpisodeBatch:
         # in the batch's road dtype (the rounding of the assignment into it) and grid length
         # now, to hold less and so that a road of the wrong length fails here
         dtype, shape = self.road.dtype, (n_points,)
-        z = np.broadcast_to(np.asarray(z - z[0], dtype=dtype), shape)
-        zd = np.broadcast_to(np.asarray(speed * np.asarray(slope, dtype=float), dtype=dtype), shape)
+        z = _on_grid(np.asarray(z - z[0], dtype=dtype), shape)
+        zd = _on_grid(np.asarray(speed * np.asarray(slope, dtype=float), dtype=dtype), shape)
         return Episode(params, road, speed, n_steps, z, zd)
 
     def commit(self, i: int, episode: Episode) -> None:

@@ -231,7 +231,8 @@ class SuspensionVectorEnv(VectorEnv):
         n, scale = self.num_envs, self._scale
         a = check_actions(actions, n) if scale is None else scale_actions(actions, scale, n)
         restart = self._autoreset
-        if not np.all(np.isfinite(a[~restart])):
+        finite = np.isfinite(a)  # (the actions of envs that restart are ignored)
+        if not (finite.all() or finite[~restart].all()):
             raise ValueError("actions must be finite (NaN or inf given)")
         envs = np.flatnonzero(restart).tolist()
         drawn = self.starts.draw(envs, [None] * len(envs), [None] * len(envs))
@@ -245,9 +246,11 @@ class SuspensionVectorEnv(VectorEnv):
         rewards[failed] = -self.config.reward_weights.failure
         if batch.passive:
             rewards /= batch.passive_cost
-        self._add_noise(np.flatnonzero(~failed))
-        stepped = np.flatnonzero(~(failed | restart))
-        self._sensors.advance(self.batch, envs, stepped, self.starts.generator)
+        if self.config.noisy:
+            self._add_noise(np.flatnonzero(~failed))
+        if self._sensors.active:
+            stepped = np.flatnonzero(~(failed | restart))
+            self._sensors.advance(self.batch, envs, stepped, self.starts.generator)
         self._autoreset = failed | truncated
         return self.observations(), rewards, failed, truncated
 

@@ -45,6 +45,8 @@ __all__ = ["worker_seed", "create_spec", "main"]
 ALGOS = ("ppo", "sac")
 DEFAULT_TRIALS = 20
 DEFAULT_TIMESTEPS = 200_000
+VEC_KINDS = ("dummy", "subproc", "native")  # train.envs.VEC_KINDS (which imports torch)
+MAX_FAILURES = 3  # failed trials in a row that stop a worker (a setting that cannot train)
 
 
 def worker_seed(host: str | None = None, pid: int | None = None) -> int:
@@ -106,7 +108,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     w = commands["work"]
     w.add_argument("--seed", type=int, help="sampler seed (default crc32('<host>:<pid>'))")
     w.add_argument("--runs-dir", type=pathlib.Path, help="default runs/sweeps/<study>")
-    w.add_argument("--vec", default="dummy", help="train.train's --vec for the trials")
+    w.add_argument("--vec", default="dummy", choices=VEC_KINDS, help="train.train's --vec")
     return p.parse_args(argv)
 
 
@@ -168,7 +170,7 @@ def create(args: argparse.Namespace) -> None:
     storage_mod.create(storage_mod.open_storage(args.storage, new=True), args.study, spec)
     print(f"study {args.study}: {spec['trials']} trials of {spec['timesteps']} timesteps, "
           f"{args.algo} on {args.env}; start workers with: python -m train.sweep work "
-          f"--study {args.study} --storage STORAGE")  # fmt: skip
+          f"--study {args.study} --storage {storage_mod.safe_url(args.storage)}")  # fmt: skip
 
 
 def work(args: argparse.Namespace) -> None:
@@ -182,12 +184,18 @@ def work(args: argparse.Namespace) -> None:
     runs_root = args.runs_dir or pathlib.Path("runs") / "sweeps" / args.study
     worker = f"{socket.gethostname()}:{os.getpid()}"
     print(f"worker {worker}: sampler seed {seed}, run folders in {runs_root}", flush=True)
-    done = 0
+    done = failures = 0
     while (trial := storage_mod.ask_within_budget(study, spec["trials"])) is not None:
         record = sweep_trial.run_trial(study, trial, spec, runs_root, vec=args.vec, worker=worker)
         value = f", cost {record['value']:.4g}" if "value" in record else ""
         print(f"trial {trial.number}: {record['state']}{value} ({record['run_dir']})", flush=True)
         done += 1
+        failures = failures + 1 if record["state"] == "failed" else 0
+        if failures >= MAX_FAILURES:
+            raise ValueError(
+                f"{failures} trials in a row failed, the last with: {record['error']} "
+                f"(see {record['run_dir']}/train.log)"
+            )
     print(f"study {args.study}: the budget of {spec['trials']} trials is taken "
           f"(this worker ran {done})")  # fmt: skip
 

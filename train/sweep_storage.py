@@ -38,6 +38,7 @@ __all__ = [
     "SAMPLERS",
     "PRUNERS",
     "open_storage",
+    "safe_url",
     "create",
     "load",
     "make_sampler",
@@ -63,7 +64,7 @@ def open_storage(text: str, *, new: bool = False) -> optuna.storages.BaseStorage
         try:
             return optuna.storages.RDBStorage(text, engine_kwargs={"pool_pre_ping": True})
         except Exception as exc:  # SQLAlchemy: a bad URL, a missing driver, no server
-            raise ValueError(f"cannot open storage {_safe(text)}: {exc}") from exc
+            raise ValueError(f"cannot open storage {safe_url(text)}: {exc}") from exc
     path = pathlib.Path(text)
     if not new and not path.is_file():
         raise ValueError(f"no journal file {path}: run python -m train.sweep create first")
@@ -72,8 +73,10 @@ def open_storage(text: str, *, new: bool = False) -> optuna.storages.BaseStorage
     return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
 
 
-def _safe(url: str) -> str:
-    """``url`` without a password (for messages)."""
+def safe_url(url: str) -> str:
+    """``url`` without its password (for messages); a journal path unchanged."""
+    if "://" not in url:
+        return url
     scheme, _, rest = url.partition("://")
     login, at, host = rest.rpartition("@")
     return f"{scheme}://{login.partition(':')[0]}{at}{host}" if at else url

@@ -46,6 +46,22 @@ def test_a_pruned_trial_ends_cleanly(tmp_path, capsys, one_error):
     assert "no complete trial yet" in line
 
 
+@pytest.mark.slow
+def test_a_failed_trial_is_told_and_marked(tmp_path, capsys):
+    journal, runs = str(tmp_path / "sweep.log"), tmp_path / "runs"
+    tiny.create(tmp_path, journal, 1)
+    study, spec = st.load(st.open_storage(journal), "tiny")
+    # settings that train.train refuses (create would have): e.g. written by another version
+    study.set_user_attr(st.SPEC_ATTR, {**spec, "entry": {**spec["entry"], "n_stepz": 8}})
+    sweep.main(["work", "--study", "tiny", "--storage", journal, "--runs-dir", str(runs)])
+    assert "trial 0: failed" in capsys.readouterr().out
+    (trial,) = study.get_trials()
+    assert trial.state == TrialState.FAIL and "n_stepz" in trial.user_attrs["error"]
+    record = json.loads((runs / "trial_0000" / "sweep.json").read_text())
+    assert record["state"] == "failed" and record["returncode"] == 2
+    assert "n_stepz" in record["error"]
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

@@ -101,7 +101,7 @@ def test_samplers_and_pruners_of_the_settings():
 
 
 def test_urls_lose_their_password_in_messages():
-    assert st._safe("postgresql://me:secret@db:5432/x") == "postgresql://me@db:5432/x"
+    assert st.safe_url("postgresql://me:secret@db:5432/x") == "postgresql://me@db:5432/x"
     with pytest.raises(ValueError) as exc:
         st.open_storage("nosuchdialect://me:secret@db/x")
     assert "secret" not in str(exc.value)

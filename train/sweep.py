@@ -88,20 +88,31 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     c.add_argument("--algo", required=True, choices=ALGOS)
     c.add_argument("--env", required=True, help="full env id")
     c.add_argument("--space", type=pathlib.Path, help="search space YAML (default: shipped)")
-    c.add_argument("--trials", type=_positive, default=DEFAULT_TRIALS, help="global count")
-    c.add_argument("--timesteps", type=_positive, default=DEFAULT_TIMESTEPS, help="per trial")
+    c.add_argument(
+        "--trials",
+        type=_positive,
+        default=DEFAULT_TRIALS,
+        help="trials over all workers (default 20)",
+    )
+    c.add_argument(
+        "--timesteps",
+        type=_positive,
+        default=DEFAULT_TIMESTEPS,
+        help="per-trial budget (default 200000)",
+    )
     c.add_argument("--eval-freq", type=_positive, help="timesteps between evaluations "
                    "(intermediate values; default a fifth of --timesteps)")  # fmt: skip
-    c.add_argument("--eval-episodes", type=_positive, default=10)
+    c.add_argument("--eval-episodes", type=_positive, default=10, help="fixed training-"
+                   "distribution episodes of each evaluation (default 10)")  # fmt: skip
     c.add_argument("--seed", type=int, default=0, help="run seed of every trial (default 0)")
     c.add_argument("--env-kwargs", type=_json_object, default={}, help="env options (JSON)")
     c.add_argument("--params", nargs="+", default=[], metavar="KEY:VALUE",
                    help="fixed overrides of the base entry, as train.train's")  # fmt: skip
     c.add_argument("--hyperparams", type=pathlib.Path, help="base YAML (default: shipped)")
-    c.add_argument("--sampler", choices=storage_mod.SAMPLERS, default="tpe")
-    c.add_argument("--startup-trials", type=int, default=5,
-                   help="random trials before TPE, and trials before median pruning")  # fmt: skip
-    c.add_argument("--pruner", choices=storage_mod.PRUNERS, default="median")
+    c.add_argument("--sampler", choices=storage_mod.SAMPLERS, default="tpe", help="default tpe")
+    c.add_argument("--startup-trials", type=int, default=5, help="random trials before TPE, "
+                   "and trials before median pruning (default 5)")  # fmt: skip
+    c.add_argument("--pruner", choices=storage_mod.PRUNERS, default="median", help="default median")
     c.add_argument("--warmup-steps", type=int, help="timesteps before pruning (default: "
                    "a third of --timesteps)")  # fmt: skip
     c.add_argument("--threshold", type=float, help="--pruner threshold: prune above this cost")

@@ -67,10 +67,15 @@ def _evaluations(log: pathlib.Path) -> list[tuple[int, float]]:
 
 
 class _Reporter:
-    """Reports a run's new evaluations to its trial; remembers when the pruner said stop."""
+    """Reports a run's new evaluations to its trial; remembers when the pruner said stop.
 
-    def __init__(self, trial: optuna.Trial, log: pathlib.Path) -> None:
-        self.trial, self.log, self.last = trial, log, -1
+    An evaluation is reported at its multiple of ``every`` (the run evaluates once the timestep
+    count reaches one, which with ``n_envs`` envs may be a few steps later), so that the pruner
+    compares trials of different ``n_envs`` at the same steps.
+    """
+
+    def __init__(self, trial: optuna.Trial, log: pathlib.Path, every: int) -> None:
+        self.trial, self.log, self.every, self.last = trial, log, every, -1
         self.pruned_at: int | None = None
         self.mtime = 0.0
 
@@ -84,7 +89,8 @@ class _Reporter:
         found = _evaluations(self.log)
         if found:
             self.mtime = mtime
-        for step, cost in found:
+        for timesteps, cost in found:
+            step = timesteps // self.every * self.every
             if step <= self.last:
                 continue
             self.trial.report(cost, step)
@@ -139,7 +145,7 @@ def run_trial(
     cmd = train_command(spec, run_dir, int(values.get("seed", spec["seed"])), vec)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT),
                os.environ.get("PYTHONPATH")])))  # fmt: skip
-    reporter = _Reporter(trial, run_dir / "eval" / "evaluations.npz")
+    reporter = _Reporter(trial, run_dir / "eval" / "evaluations.npz", spec["eval_freq"])
     with open(run_dir / "train.log", "w") as log:
         child = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT, env=env)
         try:

@@ -2,13 +2,14 @@
 
 STORAGE is a journal file (a path: Optuna's ``JournalFileBackend``, appends under a file lock,
 for workers on one machine) or an SQLAlchemy URL (``postgresql://user@host:port/db``; the
-``psycopg2`` driver is in the ``train`` extra), for workers on many machines.
+``psycopg`` (3) driver is in the ``train`` extra), for workers on many machines.
 
 Races guarded here:
 
 - **Creating the study.** Only :func:`create` makes it (``load_if_exists=False``: a second
   ``create`` of the same name fails, also when two run at once: the storage refuses the
-  duplicate name), and on an RDB it also makes the schema, before any worker connects. The
+  duplicate name), and on an RDB it also makes the schema, before any worker connects (first
+  connections that make it at once, as two ``create`` on an empty database, retry). The
   study's settings are one user attribute written in one operation; a worker
   (:func:`load`) refuses a study without it (not made by ``create``, or ``create`` not done).
 - **The global trial budget.** Workers that each count N - 1 finished trials and then ask would
@@ -26,6 +27,8 @@ the budget.
 from __future__ import annotations
 
 import pathlib
+import random
+import time
 import warnings
 from typing import Any
 
@@ -61,16 +64,31 @@ def open_storage(text: str, *, new: bool = False) -> optuna.storages.BaseStorage
         For a journal file that does not exist (unless ``new``) or whose folder is missing.
     """
     if "://" in text:
-        try:
-            return optuna.storages.RDBStorage(text, engine_kwargs={"pool_pre_ping": True})
-        except Exception as exc:  # SQLAlchemy: a bad URL, a missing driver, no server
-            raise ValueError(f"cannot open storage {safe_url(text)}: {exc}") from exc
+        return _rdb(text)
     path = pathlib.Path(text)
     if not new and not path.is_file():
         raise ValueError(f"no journal file {path}: run python -m train.sweep create first")
     if not path.parent.is_dir():
         raise ValueError(f"journal file {path}: its folder does not exist")
     return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+
+
+def _rdb(url: str, attempts: int = 5) -> optuna.storages.RDBStorage:
+    """An RDB storage; the first connection to an empty database makes Optuna's schema, and
+    when several processes do that at once all but one fail on a duplicate (PostgreSQL runs the
+    schema's DDL in one transaction, which then rolls back): those retry, and find it made."""
+    from sqlalchemy.exc import IntegrityError
+
+    for attempt in range(attempts):
+        try:
+            return optuna.storages.RDBStorage(url, engine_kwargs={"pool_pre_ping": True})
+        except IntegrityError as exc:
+            if attempt == attempts - 1:
+                raise ValueError(f"cannot open storage {safe_url(url)}: {exc}") from exc
+            time.sleep(random.uniform(0.1, 0.5))
+        except Exception as exc:  # SQLAlchemy: a bad URL, a missing driver, no server
+            raise ValueError(f"cannot open storage {safe_url(url)}: {exc}") from exc
+    raise AssertionError("unreachable")
 
 
 def safe_url(url: str) -> str:

@@ -9,7 +9,7 @@ import pytest
 
 from tests.train import _postgres
 from tests.train import _sweep_tiny as tiny
-from tests.train.test_sweep_storage import SPEC, check_budget, concurrent_asks
+from tests.train.test_sweep_storage import check_budget, concurrent_asks, concurrent_creates
 from train import sweep_storage as st
 
 
@@ -33,7 +33,7 @@ def test_two_workers_share_a_database(tmp_path, capsys, postgres_url):
     tiny.check_best(capsys, postgres_url, study)
 
 
-def test_concurrent_asks_on_the_database_never_exceed_the_budget(postgres_url):
-    st.create(st.open_storage(postgres_url), "race", SPEC)
+def test_concurrent_creates_and_asks_on_the_database(postgres_url):
+    assert concurrent_creates(postgres_url, "race", 4) == ["ok", "refused", "refused", "refused"]
     numbers = concurrent_asks(postgres_url, "race", workers=6, budget=3)
     check_budget(st.load(st.open_storage(postgres_url), "race")[0], numbers, 3)

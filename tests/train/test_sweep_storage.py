@@ -16,23 +16,57 @@ SPEC = {
 }
 
 
-def concurrent_asks(url_or_path: str, name: str, workers: int, budget: int) -> list:
-    """``workers`` threads, each with its own storage handle, ask at once; their trial numbers
-    (None: refused)."""
-    barrier, out = threading.Barrier(workers), [None] * workers
+def _at_once(n: int, work) -> list:
+    """Run ``work(barrier)`` in ``n`` threads that start together; their results (an error in
+    any thread is raised here)."""
+    barrier, out, errors = threading.Barrier(n, timeout=60), [None] * n, []
 
-    def ask(i: int) -> None:
-        study, _ = st.load(st.open_storage(url_or_path), name)
-        barrier.wait()
-        trial = st.ask_within_budget(study, budget)
-        out[i] = None if trial is None else trial.number
+    def run(i: int) -> None:
+        try:
+            out[i] = work(barrier)
+        except BaseException as exc:  # noqa: B036 (re-raised in the main thread)
+            errors.append(exc)
+            barrier.abort()
 
-    threads = [threading.Thread(target=ask, args=(i,)) for i in range(workers)]
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(n)]
     for t in threads:
         t.start()
     for t in threads:
-        t.join(60)
+        t.join(120)
+    if errors:
+        raise errors[0]
     return out
+
+
+def concurrent_asks(url_or_path: str, name: str, workers: int, budget: int) -> list:
+    """``workers`` threads, each with its own storage handle, ask at once; their trial numbers
+    (None: refused)."""
+
+    def ask(barrier: threading.Barrier) -> int | None:
+        study, _ = st.load(st.open_storage(url_or_path), name)
+        barrier.wait()
+        trial = st.ask_within_budget(study, budget)
+        return None if trial is None else trial.number
+
+    return _at_once(workers, ask)
+
+
+def concurrent_creates(url_or_path: str, name: str, n: int) -> list[str]:
+    """``n`` processes' worth of ``create`` at once (threads, each with its own storage handle
+    opened at the same time: on an empty database each would make the schema); "ok" or
+    "refused" for each."""
+
+    def create(barrier: threading.Barrier) -> str:
+        barrier.wait()
+        storage = st.open_storage(url_or_path, new=True)
+        try:
+            st.create(storage, name, SPEC)
+        except ValueError as exc:
+            assert "already exists" in str(exc)
+            return "refused"
+        return "ok"
+
+    return sorted(_at_once(n, create))
 
 
 def check_budget(study: optuna.Study, numbers: list, budget: int) -> None:
@@ -55,6 +89,12 @@ def test_concurrent_workers_never_exceed_the_budget(tmp_path):
     count = len(study.get_trials())
     assert st.ask_within_budget(study, 3) is None  # a late worker asks nothing more
     assert len(study.get_trials()) == count
+
+
+def test_concurrent_creates_make_one_study(tmp_path):
+    path = str(tmp_path / "journal.log")
+    assert concurrent_creates(path, "once", 4) == ["ok", "refused", "refused", "refused"]
+    assert [s.study_name for s in optuna.get_all_study_summaries(st.open_storage(path))] == ["once"]
 
 
 def test_an_ask_after_a_stale_count_is_refused_and_marked(tmp_path, monkeypatch):

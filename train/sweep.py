@@ -97,8 +97,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     c.add_argument(
         "--timesteps",
         type=_positive,
-        default=DEFAULT_TIMESTEPS,
-        help="per-trial budget (default 200000)",
+        help="per-trial budget (default 200000, or the YAML's n_timesteps if smaller)",
     )
     c.add_argument("--eval-freq", type=_positive, help="timesteps between evaluations "
                    "(intermediate values; default a fifth of --timesteps)")  # fmt: skip
@@ -142,6 +141,10 @@ def create_spec(args: argparse.Namespace) -> dict[str, Any]:
     space = sweep_space.check_space(algo_class, sweep_space.load_space(space_file))
     entry = cfg.load_hyperparams(args.algo, args.env, args.hyperparams)
     entry.update(cfg.parse_overrides(args.params))
+    if args.timesteps is None:
+        args.timesteps = min(
+            DEFAULT_TIMESTEPS, int(float(entry.get("n_timesteps", DEFAULT_TIMESTEPS)))
+        )
     for end in (0, -1):
         values = {n: _end(p, end) for n, p in space.items()}
         hp = cfg.resolve(algo_class, sweep_space.apply(entry, values))

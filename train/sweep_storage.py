@@ -56,20 +56,21 @@ PRUNERS = ("median", "threshold", "none")
 
 
 def open_storage(text: str, *, new: bool = False) -> optuna.storages.BaseStorage:
-    """The storage named by ``text``: an RDB for a URL (``scheme://...``), else a journal file.
+    """The storage named by ``text``: an RDB for a URL (``scheme://...``), else a journal file
+    (with ``new``, made with its folder if missing).
 
     Raises
     ------
     ValueError
-        For a journal file that does not exist (unless ``new``) or whose folder is missing.
+        For a journal file that does not exist (unless ``new``), or a database that cannot be
+        opened.
     """
     if "://" in text:
         return _rdb(text)
     path = pathlib.Path(text)
     if not new and not path.is_file():
         raise ValueError(f"no journal file {path}: run python -m train.sweep create first")
-    if not path.parent.is_dir():
-        raise ValueError(f"journal file {path}: its folder does not exist")
+    path.parent.mkdir(parents=True, exist_ok=True)
     return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
 
 

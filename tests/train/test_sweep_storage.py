@@ -115,8 +115,8 @@ def test_a_study_is_created_once_and_workers_need_its_settings(tmp_path):
     path = str(tmp_path / "journal.log")
     with pytest.raises(ValueError, match="no journal file"):
         st.open_storage(path)
-    with pytest.raises(ValueError, match="its folder does not exist"):
-        st.open_storage(str(tmp_path / "absent" / "journal.log"), new=True)
+    st.open_storage(str(tmp_path / "new" / "journal.log"), new=True)  # makes its folder
+    assert (tmp_path / "new" / "journal.log").is_file()
     storage = st.open_storage(path, new=True)
     st.create(storage, "once", SPEC)
     with pytest.raises(ValueError, match="already exists"):

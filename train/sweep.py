@@ -229,7 +229,7 @@ def best(args: argparse.Namespace) -> None:
           f"cost {trial.value:.6g}\n# (mean over the {spec['eval_episodes']} training-"
           f"distribution evaluation episodes, {spec['timesteps']} timesteps, seed {seed})\n"
           f"# sampled: {json.dumps(values)}")  # fmt: skip
-    print(yaml.safe_dump({spec["env_id"]: entry}, sort_keys=False), end="")
+    print(yaml.safe_dump({spec["env_id"]: entry}, sort_keys=False, default_flow_style=None), end="")
     print(f"# run folder: {run_dir} (on {worker.rpartition(':')[0]})")
 
 

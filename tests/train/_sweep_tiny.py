@@ -12,7 +12,9 @@ import sys
 import optuna
 import yaml
 from optuna.trial import TrialState
+from stable_baselines3 import PPO
 
+from train import config as cfg
 from train import sweep
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -91,3 +93,5 @@ def check_best(capsys, storage: str, study: optuna.Study) -> None:
     assert entry["n_envs"] == 1 and entry["n_timesteps"] == 1e6  # the base entry's budget
     assert f"trial {best.number}, cost {best.value:.6g}" in out
     assert f"# run folder: {best.user_attrs['run_dir']} (on " in out
+    hp = cfg.resolve(PPO, entry)  # what train.train reads from the shipped file
+    assert hp.algo_kwargs["n_steps"] == best.params["n_steps"]

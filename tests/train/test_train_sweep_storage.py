@@ -1,5 +1,5 @@
 """The sweep's storage on a real journal file: create once, the settings gate, the global budget
-under concurrent asks (the RDB side is in test_sweep_postgres.py)."""
+under concurrent asks (the RDB side is in test_train_sweep_postgres.py)."""
 
 import threading
 

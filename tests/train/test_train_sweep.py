@@ -1,5 +1,6 @@
 """train.sweep on one machine: two workers on one journal file share the global budget; a pruned
-trial ends cleanly; create checks everything before it writes (PostgreSQL: test_sweep_postgres)."""
+trial ends cleanly; create checks everything before it writes (PostgreSQL:
+test_train_sweep_postgres.py)."""
 
 import json
 

@@ -9,7 +9,11 @@ import pytest
 
 from tests.train import _postgres
 from tests.train import _sweep_tiny as tiny
-from tests.train.test_sweep_storage import check_budget, concurrent_asks, concurrent_creates
+from tests.train.test_train_sweep_storage import (
+    check_budget,
+    concurrent_asks,
+    concurrent_creates,
+)
 from train import sweep_storage as st
 
 

@@ -46,6 +46,11 @@ ALGOS = ("ppo", "sac")
 DEFAULT_TRIALS = 20
 DEFAULT_TIMESTEPS = 200_000
 VEC_KINDS = ("dummy", "subproc", "native")  # train.envs.VEC_KINDS (which imports torch)
+COMMANDS = {
+    "create": "create the study once (search space, budgets, sampler, pruner)",
+    "work": "run trials until the study's global count is reached (start any number)",
+    "best": "print the best trial's YAML entry and its run folder",
+}
 MAX_FAILURES = 3  # failed trials in a row that stop a worker (a setting that cannot train)
 
 
@@ -78,9 +83,11 @@ def _json_object(text: str) -> dict[str, Any]:
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    p = argparse.ArgumentParser(prog="python -m train.sweep", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="python -m train.sweep", description="Hyperparameter sweeps on Optuna."
+    )
     sub = p.add_subparsers(dest="command", required=True)
-    commands = {name: sub.add_parser(name) for name in ("create", "work", "best")}
+    commands = {name: sub.add_parser(name, help=text) for name, text in COMMANDS.items()}
     for q in commands.values():
         q.add_argument("--study", required=True, help="study name")
         q.add_argument("--storage", required=True, help="journal file, or a database URL")

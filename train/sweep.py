@@ -125,7 +125,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     w = commands["work"]
     w.add_argument("--seed", type=int, help="sampler seed (default crc32('<host>:<pid>'))")
     w.add_argument("--runs-dir", type=pathlib.Path, help="default runs/sweeps/<study>")
-    w.add_argument("--vec", default="dummy", choices=VEC_KINDS, help="train.train's --vec")
+    w.add_argument("--vec", choices=VEC_KINDS, help="train.train's --vec (default: its own)")
     return p.parse_args(argv)
 
 
@@ -157,7 +157,7 @@ def create_spec(args: argparse.Namespace) -> dict[str, Any]:
         hp = cfg.resolve(algo_class, sweep_space.apply(entry, values))
         config = {"env_id": args.env, "algo": args.algo, "env_kwargs": args.env_kwargs,
                   "seed": int(values.get("seed", args.seed))}  # fmt: skip
-        check_setup(config, hp, "dummy", new=True)
+        check_setup(config, hp, "native", new=True)  # wrapped envs, batched env, model
     eval_freq = args.eval_freq or max(args.timesteps // 5, 1)
     if args.pruner == "threshold" and args.threshold is None:
         raise ValueError("--pruner threshold needs --threshold (the cost above which to prune)")
@@ -245,7 +245,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parse_args(sys.argv[1:] if argv is None else list(argv))
     try:
         {"create": create, "work": work, "best": best}[args.command](args)
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, NotImplementedError) as exc:
         fail(exc)
     except KeyboardInterrupt:
         raise SystemExit(130) from None

@@ -43,14 +43,19 @@ POLL_S = 0.5  # seconds between looks at the evaluation log
 STOP_TIMEOUT_S = 120.0  # a run that ignores SIGINT this long is killed
 
 
-def train_command(spec: dict[str, Any], run_dir: pathlib.Path, seed: int, vec: str) -> list[str]:
-    """The ``train.train`` command line of a trial whose entry is ``run_dir/hyperparams.yml``."""
+def train_command(
+    spec: dict[str, Any], run_dir: pathlib.Path, seed: int, vec: str | None
+) -> list[str]:
+    """The ``train.train`` command line of a trial whose entry is ``run_dir/hyperparams.yml``
+    (``vec`` None: the trainer's default vector env)."""
     timesteps = str(spec["timesteps"])
     cmd = [sys.executable, "-m", "train.train", "--algo", spec["algo"], "--env", spec["env_id"],
            "--hyperparams", str(run_dir / "hyperparams.yml"), "--run-dir", str(run_dir),
            "--timesteps", timesteps, "--seed", str(seed), "--eval-freq", str(spec["eval_freq"]),
            "--eval-episodes", str(spec["eval_episodes"]), "--checkpoint-freq", timesteps,
-           "--vec", vec, "--no-progress"]  # fmt: skip
+           "--no-progress"]  # fmt: skip
+    if vec is not None:
+        cmd += ["--vec", vec]
     if spec["env_kwargs"]:
         cmd += ["--env-kwargs", json.dumps(spec["env_kwargs"])]
     return cmd
@@ -121,7 +126,7 @@ def run_trial(
     spec: dict[str, Any],
     runs_root: pathlib.Path,
     *,
-    vec: str = "dummy",
+    vec: str | None = None,
     worker: str = "",
 ) -> dict[str, Any]:
     """Sample ``trial``, train it in ``runs_root/trial_<number>``, tell the study its outcome.

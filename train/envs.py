@@ -91,8 +91,10 @@ def make_env(
 ) -> gym.Env:
     """``gym.make(env_id, **env_kwargs)`` wrapped in ``wrappers`` (in order); ``env_id`` must be
     one of this package's (:func:`train.runs.check_env_id`: another would import its module)."""
+    from train.residual import residual_wrapper
     from train.runs import check_env_id
 
+    residual_wrapper(wrappers)  # a ResidualAction last, once, without ActionScale
     env = gym.make(check_env_id(env_id), **env_kwargs)
     for cls, kwargs in wrappers:
         env = cls(env, **kwargs)
@@ -120,12 +122,16 @@ def make_train_env(
     if vec not in VEC_KINDS:
         raise ValueError(f"vec must be one of {VEC_KINDS}, got {vec!r}")
     env_id = check_env_id(env_id)
+    from train.residual import inner_wrappers, wrap_vec
+
+    inner = inner_wrappers(wrappers)  # a ResidualAction wraps the vector env
     if vec == "native":
-        venv = native_vec_env(env_id, n_envs, {**env_kwargs, **native_options(wrappers)})
+        venv = native_vec_env(env_id, n_envs, {**env_kwargs, **native_options(inner)})
     else:
-        make = partial(make_env, env_id, env_kwargs, wrappers)
+        make = partial(make_env, env_id, env_kwargs, inner)
         fns: list[Callable[[], gym.Env]] = [make] * n_envs
         venv = SubprocVecEnv(fns) if vec == "subproc" else DummyVecEnv(fns)
+    venv = wrap_vec(venv, env_id, env_kwargs, wrappers)
     monitor_file.parent.mkdir(parents=True, exist_ok=True)
     return VecMonitor(venv, str(monitor_file))
 
@@ -137,6 +143,8 @@ def native_options(wrappers: Sequence[tuple[type, dict]]) -> dict[str, Any]:
     ``reward_normalization="passive"`` and ``passive_cost_floor``, and
     :class:`~macpherson_gym.wrappers.ActionScale` ``action_scale``; the same episodes, rewards
     and actions, bit for bit (``tests/envs/test_training_options.py``).
+    :class:`~macpherson_gym.wrappers.ResidualAction` has no option: :func:`make_train_env`
+    wraps the vector env (:func:`train.residual.wrap_vec`).
 
     Raises
     ------
@@ -154,6 +162,8 @@ def native_options(wrappers: Sequence[tuple[type, dict]]) -> dict[str, Any]:
             options.update(reward_normalization="passive", passive_cost_floor=floor)
         elif cls is w.ActionScale:
             options["action_scale"] = kwargs.get("scale", 1.0)
+        elif cls is w.ResidualAction:
+            continue  # around the vector env: train.residual.wrap_vec
         else:
             raise ValueError(
                 f"--vec native runs the env_wrapper entries as env options; {cls.__name__} has "
@@ -180,9 +190,11 @@ def make_eval_env(
     Wrapped like the training envs (``wrappers``, then VecMonitor, as SB3's normalisation sync
     requires), so that an evaluation measures what training optimises (as in rl-zoo3).
     """
-    return VecMonitor(
-        DummyVecEnv([lambda: EpisodeSeeds(make_env(env_id, env_kwargs, wrappers), seeds)])
-    )
+    from train.residual import inner_wrappers, wrap_vec
+
+    inner = inner_wrappers(wrappers)
+    venv = DummyVecEnv([lambda: EpisodeSeeds(make_env(env_id, env_kwargs, inner), seeds)])
+    return VecMonitor(wrap_vec(venv, env_id, env_kwargs, wrappers))
 
 
 def measure_wrappers(wrappers: Sequence[tuple[type, dict]]) -> list[tuple[type, dict]]:
@@ -249,11 +261,13 @@ def baseline_levels(
     LQR needs the full state (``observation="state"``); with sensors only passive is given.
     """
     from macpherson_gym import agents
+    from macpherson_gym.agents.base import core_env
 
+    core = core_env(make_env(env_id, env_kwargs)).config  # the id's options count too
     names = ["passive"]
-    if env_kwargs.get("observation", "state") == "state":
+    if core.observation == "state":
         names.append("lqr")
-        if env_kwargs.get("preview", 0):
+        if core.preview:
             names.append("lqr_preview")
     out = {}
     for name in names:

@@ -28,9 +28,12 @@ from typing import Any
 import numpy as np
 
 from macpherson_gym.agents.policy import PolicyFileError, load_policy, save_policy
+from macpherson_gym.wrappers import residual_action
 from train import runs
 from train.callbacks import companions
 from train.envs import make_env, run_wrappers
+from train.policies import policy_class, split_linear_path
+from train.residual import residual_arrays
 
 __all__ = [
     "ExportError",
@@ -124,7 +127,7 @@ def policy_arrays(model: Any) -> dict[str, np.ndarray | str | int]:
     for i, layer in enumerate(linears):
         out[f"w{i}"] = layer.weight.detach().cpu().numpy()
         out[f"b{i}"] = layer.bias.detach().cpu().numpy()
-    return out
+    return split_linear_path(model_policy, out)  # a linear path beside the MLP: linear_w
 
 
 def _normalization_arrays(vec_normalize: Any) -> dict[str, np.ndarray]:
@@ -145,6 +148,7 @@ def export_policy(
     command: str = "",
     n_check: int = 256,
     action_scale: float = 1.0,
+    residual: Mapping[str, np.ndarray] | None = None,
 ) -> pathlib.Path:
     """Write ``model``'s deterministic policy (and ``vec_normalize``'s statistics) to ``out``.
 
@@ -162,6 +166,9 @@ def export_policy(
     action_scale : float
         The scale of an :class:`~macpherson_gym.wrappers.ActionScale` the model was trained
         behind (see :func:`action_scale_of`): the file's actions are the env's.
+    residual : dict, optional
+        A residual policy's ``baseline_gain``, ``residual_scale`` and ``baseline``
+        (:func:`train.residual.residual_arrays`): the check compares the env's actions.
 
     Raises
     ------
@@ -178,9 +185,10 @@ def export_policy(
         **policy_arrays(model),
         **_normalization_arrays(vec_normalize),
         **({"action_scale": np.asarray(float(action_scale))} if action_scale != 1.0 else {}),
+        **(residual or {}),
     )
     if n_check:
-        error = max_action_error(model, vec_normalize, path, n_check, action_scale)
+        error = max_action_error(model, vec_normalize, path, n_check, action_scale, residual)
         if error > TOLERANCE:
             raise ExportError(f"{path}: exported actions differ from SB3's by {error:.2e}")
     return path
@@ -198,10 +206,16 @@ def action_scale_of(wrappers: list[tuple[type, dict[str, Any]]]) -> float:
 
 
 def max_action_error(
-    model: Any, vec_normalize: Any, path: pathlib.Path, n: int, action_scale: float = 1.0
+    model: Any,
+    vec_normalize: Any,
+    path: pathlib.Path,
+    n: int,
+    action_scale: float = 1.0,
+    residual: Mapping[str, np.ndarray] | None = None,
 ) -> float:
-    """Largest difference between SB3's deterministic actions (times ``action_scale``) and the
-    file's, on ``n`` samples (``model`` and ``vec_normalize`` as in :func:`export_policy`)."""
+    """Largest difference between SB3's deterministic actions (times ``action_scale``; with
+    ``residual``, added to its baseline's as the env does) and the file's, on ``n`` samples
+    (``model`` and ``vec_normalize`` as in :func:`export_policy`)."""
     rng = np.random.default_rng(0)
     dim = model.observation_space.shape[0]
     obs = rng.standard_normal((n, dim)) * 2.0
@@ -216,6 +230,9 @@ def max_action_error(
         seen = np.clip((obs - norm["obs_mean"]) / scale, -clip, clip).astype(np.float32)
     expected, _ = model.predict(seen, deterministic=True)
     expected = np.asarray(expected, float) * action_scale
+    if residual:
+        gain, scale = residual["baseline_gain"], float(residual["residual_scale"])
+        expected = residual_action(gain, scale, obs, expected)
     actual, _ = load_policy(path).predict(obs)
     return float(np.max(np.abs(np.asarray(actual, float) - np.asarray(expected, float))))
 
@@ -232,11 +249,10 @@ def load_policy_weights(
     state = runs.read_policy_state(model_path)
     algo: Any = {"ppo": PPO, "sac": SAC}[config["algo"]]
     hp = resolve(algo, config["hyperparams"])
-    if hp.policy != "MlpPolicy":
-        raise ExportError(f"only the flat MlpPolicy can be exported, not {hp.policy}")
+    cls = policy_class(config["algo"], hp.policy)
     kwargs = dict(hp.algo_kwargs.get("policy_kwargs") or {})
     kwargs["use_sde"] = bool(hp.algo_kwargs.get("use_sde", False))
-    policy = algo.policy_aliases["MlpPolicy"](
+    policy = (algo.policy_aliases[cls] if isinstance(cls, str) else cls)(
         observation_space, action_space, lambda _: 0.0, **kwargs
     )
     try:
@@ -297,6 +313,7 @@ def export_run(
         env_kwargs=config["env_kwargs"],
         command=command,
         action_scale=action_scale_of(wrappers),
+        residual=residual_arrays(config["env_id"], config["env_kwargs"], wrappers),
     )
 
 

@@ -51,6 +51,8 @@ from train import callbacks as cb
 from train import config as cfg
 from train import envs, runs
 from train.export import action_scale_of, export_policy
+from train.policies import policy_class
+from train.residual import residual_arrays
 
 __all__ = ["ALGOS", "ENV_IDS", "default_run_dir", "main"]
 
@@ -204,7 +206,8 @@ def check_setup(
             venv = envs.normalize(
                 DummyVecEnv([lambda: env, *more]), hp.normalize, None, training=True
             )
-            ALGOS[config["algo"]](hp.policy, venv, device="cpu", verbose=0, **hp.algo_kwargs)
+            policy = policy_class(config["algo"], hp.policy)
+            ALGOS[config["algo"]](policy, venv, device="cpu", verbose=0, **hp.algo_kwargs)
         env.close()
     except (TypeError, AssertionError) as exc:  # a wrapper's or SB3's check of its arguments
         raise runs.RunError(f"invalid settings: {exc}") from exc
@@ -327,7 +330,7 @@ def build_model(
     tb = str(run_dir / "tb")
     if checkpoint is None:
         return algo(
-            hp.policy,
+            policy_class(config["algo"], hp.policy),
             venv,
             seed=config["seed"],
             tensorboard_log=tb,
@@ -459,6 +462,7 @@ def train(args: argparse.Namespace, command: str) -> dict[str, Any]:
         env_kwargs=env_kwargs,
         command=commands,
         action_scale=action_scale_of(hp.env_wrappers),
+        residual=residual_arrays(env_id, env_kwargs, hp.env_wrappers),
     )
     if args.export:
         out = (

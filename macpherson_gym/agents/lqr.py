@@ -17,7 +17,18 @@ from .h2 import step_cost_matrices
 if TYPE_CHECKING:
     from ..envs.suspension_env import SuspensionEnv
 
-__all__ = ["LQRAgent", "lqr_gain", "with_weights", "preview_lqr_gains", "preview_to_road_velocity"]
+__all__ = [
+    "LINEAR_BASELINES",
+    "LQRAgent",
+    "baseline_gain",
+    "lqr_gain",
+    "with_weights",
+    "preview_lqr_gains",
+    "preview_to_road_velocity",
+]
+
+#: the baselines that are a linear map of the observation (:meth:`LQRAgent.observation_gain`)
+LINEAR_BASELINES = ("lqr", "lqr_preview")
 
 
 def _state_env(env: gym.Env) -> SuspensionEnv:
@@ -122,3 +133,31 @@ class LQRAgent(Agent):
             w = obs[:, -self.preview_to_velocity.shape[1] :] @ self.preview_to_velocity.T
             action = action - w @ self.k_preview.T
         return action
+
+    def observation_gain(self) -> np.ndarray:
+        """Matrix ``G``, shape (1, obs_dim): the law as a linear map of the observation,
+        ``act(obs) = obs @ G.T`` (before the clip to the action bounds), in action units.
+
+        The state is a least-squares map of the state entries and the road velocities a
+        linear map of the preview entries, so the whole law is linear (no offset).
+        """
+        gain = np.zeros((1, self.obs_dim))
+        gain[:, : self.n_obs_state] = -self.k_state @ self.obs_to_state
+        if self.k_preview is not None:
+            n_preview = self.preview_to_velocity.shape[1]
+            gain[:, -n_preview:] -= self.k_preview @ self.preview_to_velocity
+        return gain
+
+
+def baseline_gain(env: gym.Env, name: str) -> np.ndarray:
+    """``G`` (1, obs_dim) of the linear baseline ``name`` (:data:`LINEAR_BASELINES`) on
+    ``env``: its action is ``clip(obs @ G.T, -1, 1)``.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a linear baseline, or the env does not suit it.
+    """
+    if name not in LINEAR_BASELINES:
+        raise ValueError(f"baseline must be one of {LINEAR_BASELINES}, got {name!r}")
+    return LQRAgent(env, preview=name == "lqr_preview").observation_gain()

@@ -98,3 +98,22 @@ def test_lqr_weights_option_changes_the_design():
     k0 = agents.make("lqr", env).k_state
     k1 = agents.make("lqr", env, weights={"handling": 400.0}).k_state
     assert not np.allclose(k0, k1)
+
+
+@pytest.mark.parametrize(
+    ("env_id", "name", "kwargs"),
+    [("macpherson_gym/McPherson-v1", "lqr", {}),
+     ("macpherson_gym/McPhersonPreview-v1", "lqr_preview", {}),
+     ("macpherson_gym/QuarterCar-v1", "lqr_preview",
+      {"preview": 4, "preview_signal": "velocity", "preview_spacing": 3})],
+)  # fmt: skip
+def test_linear_baselines_are_their_observation_gain(env_id, name, kwargs):
+    """``act(obs) = obs @ G.T`` on any observation (the law is linear, with no offset)."""
+    from macpherson_gym.agents.lqr import baseline_gain
+
+    env = make(env_id, **kwargs)
+    gain = baseline_gain(env, name)
+    obs = np.random.default_rng(0).standard_normal((200, env.observation_space.shape[0]))
+    expected = agents.make(name, env).act(obs)
+    assert gain.shape == (1, obs.shape[1])
+    np.testing.assert_allclose(obs @ gain.T, expected, rtol=0, atol=1e-12 * np.abs(expected).max())

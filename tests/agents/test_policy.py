@@ -203,3 +203,54 @@ def test_a_member_that_lies_about_its_shape_is_refused(tmp_path):
 def test_the_valid_fixture_of_these_tests_loads(tmp_path):
     np.savez(tmp_path / "p.npz", **_valid_arrays())
     assert load_policy(tmp_path / "p.npz").obs_dim == 5
+
+
+def _arrays(obs_dim, **extra):
+    rng = np.random.default_rng(4)
+    return dict(env_id="x", env_kwargs="{}", algo="ppo", activation="tanh", n_layers=2,
+                w0=rng.normal(size=(8, obs_dim)), b0=rng.normal(size=8), w1=np.zeros((1, 8)),
+                b1=np.zeros(1), squash="clip", action_low=-np.ones(1), action_high=np.ones(1),
+                obs_mean=rng.normal(size=obs_dim), obs_var=rng.uniform(0.5, 2.0, obs_dim),
+                obs_epsilon=np.asarray(1e-8), obs_clip=np.asarray(10.0), **extra)  # fmt: skip
+
+
+@pytest.mark.parametrize(("env_id", "baseline"), [("macpherson_gym/McPherson-v1", "lqr"),
+                         ("macpherson_gym/McPhersonPreview-v1", "lqr_preview")])  # fmt: skip
+def test_residual_with_a_zero_last_layer_acts_as_its_baseline(tmp_path, env_id, baseline):
+    from macpherson_gym.agents.lqr import baseline_gain
+
+    env = make(env_id)
+    dim = env.observation_space.shape[0]
+    gain = baseline_gain(env, baseline)
+    path = save_policy(tmp_path / "r.npz", **_arrays(dim, baseline_gain=gain,
+                       residual_scale=np.asarray(0.5), baseline=baseline))  # fmt: skip
+    obs = np.random.default_rng(5).normal(0.0, 1.0, (64, dim)).astype(np.float32)
+    policy, agent = load_policy(path), agents.make(baseline, env)
+    expected = np.clip(agent.act(obs.astype(float)), -1.0, 1.0)  # the law, to rounding
+    np.testing.assert_allclose(policy.act(obs.astype(float)), expected, rtol=0, atol=1e-12)
+    assert np.mean(np.abs(expected) == 1.0) > 0.05  # the clip is exercised
+
+
+def test_residual_and_linear_path_add_to_the_mlp(tmp_path):
+    rng = np.random.default_rng(6)
+    gain, lin = rng.normal(size=(1, 3)), rng.normal(size=(1, 3))
+    arrays = _arrays(3, baseline_gain=gain, residual_scale=np.asarray(0.25), linear_w=lin)
+    arrays["w1"] = rng.normal(size=(1, 8)) * 0.3
+    p = load_policy(save_policy(tmp_path / "p.npz", **arrays))
+    obs = rng.normal(size=(50, 3)) * 0.3
+    x = np.clip((obs - arrays["obs_mean"]) / np.sqrt(arrays["obs_var"] + 1e-8), -10, 10)
+    y = np.tanh(x @ arrays["w0"].T + arrays["b0"]) @ arrays["w1"].T + x @ lin.T
+    expected = np.clip(obs @ gain.T + 0.25 * np.clip(y, -1, 1), -1, 1)
+    np.testing.assert_allclose(p.act(obs), expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("key", ["baseline_gain", "linear_w"])
+def test_path_matrices_must_fit_the_policy(tmp_path, key):
+    extra = {key: np.zeros((1, 4)), **({"residual_scale": 1.0} if key == "baseline_gain" else {})}
+    with pytest.raises(PolicyFileError, match=rf"{key} must have shape \(1, 3\)"):
+        save_policy(tmp_path / "p.npz", **_arrays(3, **extra))
+    with pytest.raises(PolicyFileError, match="baseline_gain and residual_scale go together"):
+        save_policy(tmp_path / "p.npz", **_arrays(3, residual_scale=np.asarray(1.0)))
+    with pytest.raises(PolicyFileError, match="residual_scale must be > 0"):
+        save_policy(tmp_path / "p.npz", **_arrays(3, baseline_gain=np.zeros((1, 3)),
+                                                  residual_scale=np.asarray(-1.0)))  # fmt: skip

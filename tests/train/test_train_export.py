@@ -140,3 +140,22 @@ def test_exported_actions_are_the_envs_behind_action_scale(tmp_path):
     assert policy.action_scale == 0.25
     assert export.max_action_error(model, venv, path, 256, 0.25) < 1e-5
     assert export.max_action_error(model, venv, path, 256) > 1e-3  # the scale is applied
+
+
+def test_residual_export_gives_the_envs_actions(tmp_path):
+    """Baseline plus SB3's action, clipped, as :class:`ResidualAction` makes the env's."""
+    from macpherson_gym.wrappers import ResidualAction
+
+    model, venv = _model("ppo")
+    wrapper = ResidualAction(gym.make(ENV_ID, **ENV_KWARGS), baseline="lqr_preview", scale=0.5)
+    residual = {"baseline_gain": wrapper.gain, "residual_scale": np.asarray(0.5),
+                "baseline": np.asarray("lqr_preview")}  # fmt: skip
+    path = export.export_policy(model, venv, tmp_path / "p.npz", env_id=ENV_ID,
+                                env_kwargs=ENV_KWARGS, residual=residual)  # fmt: skip
+    assert export.max_action_error(model, venv, path, 256, residual=residual) < 1e-5
+    assert export.max_action_error(model, venv, path, 256) > 1e-2  # the baseline is added
+    obs = venv.obs_rms.mean.astype(np.float32)
+    wrapper.reset(seed=0)
+    wrapper.last_obs = obs
+    expected = wrapper.action(model.predict(venv.normalize_obs(obs), deterministic=True)[0])
+    np.testing.assert_allclose(load_policy(path).predict(obs)[0], expected, atol=1e-5)

@@ -70,3 +70,35 @@ macpherson_gym/McPherson-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs: "dict(log_std_init=-2.5, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+# v1 ids (the ride track McPherson-v1, the preview track McPhersonPreview-v1): the v0 entry's
+# hyperparameters and training distribution (classes A-D, an event of 2-10 cm in 30 % of the
+# episodes, 5-30 m/s), with the v1 road synthesis: fft_size fast (the v1 default; the v0 FFT
+# lengths are ~20x slower to synthesise) and the v1 event kinds (steps and humps besides bumps
+# and potholes), so that training sees the kinds of event the v1 suite scores. The Mix given
+# here replaces the env's v1 road at every reset (RoadDistribution), so both must be spelt out.
+macpherson_gym/McPherson-v1: &mcpherson_v1
+  n_envs: 8
+  n_timesteps: !!float 1.5e6
+  policy: 'MlpPolicy'
+  env_wrapper:
+    - macpherson_gym.wrappers.RoadDistribution:
+        road: {type: Mix, classes: [A, B, C, D], event_height_m: [0.02, 0.10], fft_size: fast,
+               event_kinds: [bump, pothole, step_up, step_down, hump]}
+        speed: [5.0, 30.0]
+    - macpherson_gym.wrappers.PassiveRelativeReward
+  normalize: "{'norm_obs': True, 'norm_reward': True}"
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.99
+  learning_rate: !!float 1e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(log_std_init=-2.5, activation_fn=nn.Tanh, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+# the preview track (50 preview heights, 0.5 s ahead): the ride track's entry
+macpherson_gym/McPhersonPreview-v1: *mcpherson_v1

@@ -118,7 +118,7 @@ RESIDUAL_CASES = [("macpherson_gym/McPherson-v1", "lqr"),
 
 @pytest.mark.parametrize(("env_id", "baseline"), RESIDUAL_CASES)
 def test_zero_correction_is_the_baseline(env_id, baseline):
-    from macpherson_gym.wrappers import ResidualAction
+    from macpherson_gym.agents.residual import ResidualAction
 
     plain, wrapped = gym.make(env_id, duration_s=1.0), gym.make(env_id, duration_s=1.0)
     wrapped = ResidualAction(wrapped, baseline=baseline, scale=0.5)
@@ -136,7 +136,7 @@ def test_zero_correction_is_the_baseline(env_id, baseline):
 
 
 def test_residual_adds_the_scaled_correction_and_clips():
-    from macpherson_gym.wrappers import ResidualAction
+    from macpherson_gym.agents.residual import ResidualAction
 
     env = ResidualAction(gym.make("macpherson_gym/McPherson-v1"), baseline="lqr", scale=0.5)
     obs, _ = env.reset(seed=0)
@@ -146,7 +146,7 @@ def test_residual_adds_the_scaled_correction_and_clips():
 
 
 def test_residual_refuses_bad_options():
-    from macpherson_gym.wrappers import ResidualAction
+    from macpherson_gym.agents.residual import ResidualAction
 
     env = gym.make("macpherson_gym/McPherson-v1")
     with pytest.raises(ValueError, match="scale"):

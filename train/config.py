@@ -52,7 +52,7 @@ ALLOWED_NAMES = {
     for name in ("Tanh", "ReLU")
 }
 #: Modules whose wrappers ``env_wrapper`` may name (importing anything else could run code).
-WRAPPER_MODULES = ("macpherson_gym.wrappers",)
+WRAPPER_MODULES = ("macpherson_gym.wrappers", "macpherson_gym.agents.residual")
 #: rl-zoo3 keys that this trainer does not implement (rl-zoo3 itself does).
 UNSUPPORTED = (
     "vec_env_wrapper",

@@ -143,7 +143,7 @@ def native_options(wrappers: Sequence[tuple[type, dict]]) -> dict[str, Any]:
     ``reward_normalization="passive"`` and ``passive_cost_floor``, and
     :class:`~macpherson_gym.wrappers.ActionScale` ``action_scale``; the same episodes, rewards
     and actions, bit for bit (``tests/envs/test_training_options.py``).
-    :class:`~macpherson_gym.wrappers.ResidualAction` has no option: :func:`make_train_env`
+    :class:`~macpherson_gym.agents.residual.ResidualAction` has no option: :func:`make_train_env`
     wraps the vector env (:func:`train.residual.wrap_vec`).
 
     Raises
@@ -152,6 +152,7 @@ def native_options(wrappers: Sequence[tuple[type, dict]]) -> dict[str, Any]:
         For another wrapper (it has no env option).
     """
     from macpherson_gym import wrappers as w
+    from macpherson_gym.agents.residual import ResidualAction
 
     options: dict[str, Any] = {}
     for cls, kwargs in wrappers:
@@ -162,7 +163,7 @@ def native_options(wrappers: Sequence[tuple[type, dict]]) -> dict[str, Any]:
             options.update(reward_normalization="passive", passive_cost_floor=floor)
         elif cls is w.ActionScale:
             options["action_scale"] = kwargs.get("scale", 1.0)
-        elif cls is w.ResidualAction:
+        elif cls is ResidualAction:
             continue  # around the vector env: train.residual.wrap_vec
         else:
             raise ValueError(

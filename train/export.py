@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from macpherson_gym.agents.policy import PolicyFileError, load_policy, save_policy
-from macpherson_gym.wrappers import residual_action
+from macpherson_gym.agents.residual import residual_action
 from train import runs
 from train.callbacks import companions
 from train.envs import make_env, run_wrappers

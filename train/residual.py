@@ -1,12 +1,12 @@
 """Residual policies in training: a linear baseline plus a learnt correction.
 
-A YAML's ``env_wrapper`` list may end in :class:`~macpherson_gym.wrappers.ResidualAction`
+A YAML's ``env_wrapper`` list may end in :class:`~macpherson_gym.agents.residual.ResidualAction`
 (``{baseline: lqr_preview, scale: 1.0}``): the env's action is then the baseline's plus
 ``scale`` times the agent's. The native batched env has no per-env wrappers, so for every
 ``--vec`` kind (and the evaluation env, whose wrappers SB3's normalisation sync needs alike)
 :func:`wrap_vec` puts the same map around the vector env (:class:`VecResidualAction`, the same
 bits as the wrapper: each row's products are summed on their own,
-:func:`~macpherson_gym.wrappers.residual_action`), the envs inside built without it
+:func:`~macpherson_gym.agents.residual.residual_action`), the envs inside built without it
 (:func:`inner_wrappers`). The exported policy stores the baseline's gain
 (:func:`residual_arrays`), so it acts torch-free in env units.
 """
@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from macpherson_gym.wrappers import ActionScale, ResidualAction, residual_action
+from macpherson_gym.agents.residual import ResidualAction, residual_action
+from macpherson_gym.wrappers import ActionScale
 
 __all__ = [
     "VecResidualAction",

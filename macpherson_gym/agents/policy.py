@@ -31,7 +31,7 @@ key                    shape / type    meaning
                                        last layer's output before squashing:
                                        ``y = mlp(x) + linear_w @ x`` (``x`` normalised)
 ``baseline_gain``      (act, obs)      optional: a residual policy on a linear baseline
-``residual_scale``     float           (:class:`~macpherson_gym.wrappers.ResidualAction`):
+``residual_scale``     float           (:class:`~macpherson_gym.agents.residual.ResidualAction`):
 ``baseline``           str             the action is ``clip(baseline_gain @ obs +
                                        residual_scale * out, action_low, action_high)``,
                                        ``obs`` raw, ``out`` the squashed (and scaled)

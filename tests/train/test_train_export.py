@@ -144,7 +144,7 @@ def test_exported_actions_are_the_envs_behind_action_scale(tmp_path):
 
 def test_residual_export_gives_the_envs_actions(tmp_path):
     """Baseline plus SB3's action, clipped, as :class:`ResidualAction` makes the env's."""
-    from macpherson_gym.wrappers import ResidualAction
+    from macpherson_gym.agents.residual import ResidualAction
 
     model, venv = _model("ppo")
     wrapper = ResidualAction(gym.make(ENV_ID, **ENV_KWARGS), baseline="lqr_preview", scale=0.5)

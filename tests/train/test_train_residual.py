@@ -8,7 +8,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 import macpherson_gym  # noqa: F401
 from macpherson_gym.agents.lqr import baseline_gain
 from macpherson_gym.agents.policy import load_policy
-from macpherson_gym.wrappers import ActionScale, PassiveRelativeReward, ResidualAction
+from macpherson_gym.agents.residual import ResidualAction
+from macpherson_gym.wrappers import ActionScale, PassiveRelativeReward
 from train import residual
 from train.config import HYPERPARAMS_DIR
 from train.train import main

@@ -20,7 +20,7 @@ macpherson_gym/McPherson-v1:
                event_kinds: [bump, pothole, step_up, step_down, hump]}
         speed: [5.0, 30.0]
     - macpherson_gym.wrappers.PassiveRelativeReward
-    - macpherson_gym.wrappers.ResidualAction: {baseline: lqr, scale: 1.0}
+    - macpherson_gym.agents.residual.ResidualAction: {baseline: lqr, scale: 1.0}
   normalize: "{'norm_obs': True, 'norm_reward': True}"
   n_steps: 1024
   batch_size: 256
@@ -44,7 +44,7 @@ macpherson_gym/McPhersonPreview-v1:
                event_kinds: [bump, pothole, step_up, step_down, hump]}
         speed: [5.0, 30.0]
     - macpherson_gym.wrappers.PassiveRelativeReward
-    - macpherson_gym.wrappers.ResidualAction: {baseline: lqr_preview, scale: 1.0}
+    - macpherson_gym.agents.residual.ResidualAction: {baseline: lqr_preview, scale: 1.0}
   normalize: "{'norm_obs': True, 'norm_reward': True}"
   n_steps: 1024
   batch_size: 256

@@ -76,6 +76,19 @@ def fail(error: BaseException | str) -> NoReturn:
     raise SystemExit(2)
 
 
+def json_object(text: str) -> dict[str, Any]:
+    """``--env-kwargs``: a JSON object (an argparse type: anything else is its error)."""
+    import argparse
+
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"not valid JSON ({exc})") from exc
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"must be a JSON object of env options, got {text}")
+    return value
+
+
 def check_env_id(env_id: Any) -> str:
     """``env_id`` if it is one of this package's registered ids (a ``macpherson_gym:`` module
     prefix is dropped); anything else would make ``gym.make`` import the module it names.

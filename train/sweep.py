@@ -38,7 +38,7 @@ import yaml
 from train import config as cfg
 from train import sweep_space
 from train import sweep_storage as storage_mod
-from train.runs import fail
+from train.runs import fail, json_object
 
 __all__ = ["worker_seed", "create_spec", "main"]
 
@@ -72,16 +72,6 @@ def _positive(text: str) -> int:
     return value
 
 
-def _json_object(text: str) -> dict[str, Any]:
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise argparse.ArgumentTypeError(f"not valid JSON ({exc})") from exc
-    if not isinstance(value, dict):
-        raise argparse.ArgumentTypeError(f"must be a JSON object of env options, got {text}")
-    return value
-
-
 def parse_args(argv: list[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         prog="python -m train.sweep", description="Hyperparameter sweeps on Optuna."
@@ -111,7 +101,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     c.add_argument("--eval-episodes", type=_positive, default=10, help="fixed training-"
                    "distribution episodes of each evaluation (default 10)")  # fmt: skip
     c.add_argument("--seed", type=int, default=0, help="run seed of every trial (default 0)")
-    c.add_argument("--env-kwargs", type=_json_object, default={}, help="env options (JSON)")
+    c.add_argument("--env-kwargs", type=json_object, default={}, help="env options (JSON)")
     c.add_argument("--params", nargs="+", default=[], metavar="KEY:VALUE",
                    help="fixed overrides of the base entry, as train.train's")  # fmt: skip
     c.add_argument("--hyperparams", type=pathlib.Path, help="base YAML (default: shipped)")

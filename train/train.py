@@ -81,17 +81,6 @@ def default_run_dir(
     return pathlib.Path("runs") / f"{short}_{algo}{tags}_s{seed}"
 
 
-def _json_object(text: str) -> dict[str, Any]:
-    """``--env-kwargs``: a JSON object (argparse reports anything else)."""
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise argparse.ArgumentTypeError(f"not valid JSON ({exc})") from exc
-    if not isinstance(value, dict):
-        raise argparse.ArgumentTypeError(f"must be a JSON object of env options, got {text}")
-    return value
-
-
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="python -m train.train", description=__doc__.splitlines()[0])
     p.add_argument("--algo", choices=sorted(ALGOS))
@@ -101,7 +90,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--n-envs", type=int, help="parallel training envs (default: the YAML's)")
     p.add_argument(
         "--env-kwargs",
-        type=_json_object,
+        type=runs.json_object,
         help="env options as a JSON object, e.g. '{\"preview\": 50}'; road or speed are "
         "refused while the YAML's RoadDistribution env_wrapper sets them (it would override "
         "them at every reset): add --params env_wrapper:None, or use another --hyperparams",

@@ -29,10 +29,15 @@ def test_half_widths_are_rounded_to_their_means_last_digit():
     assert _pair(float("nan"), None) == ("nan", "")
 
 
-def test_a_quick_track_run_writes_its_tables(tmp_path, capsys):
-    compare.main(["--quick", "--track", "ride", "--envs", "QuarterCar", "--seeds", "1",
+def _quick_summary(tmp_path, track: str) -> str:
+    """A quick run of ``track`` on the quarter car (one seed) into ``tmp_path``: its summary."""
+    compare.main(["--quick", "--track", track, "--envs", "QuarterCar", "--seeds", "1",
                   "--workers", "1", "--out", str(tmp_path)])  # fmt: skip
-    summary = (tmp_path / "ride" / "summary.md").read_text()
+    return (tmp_path / track / "summary.md").read_text()
+
+
+def test_a_quick_track_run_writes_its_tables(tmp_path, capsys):
+    summary = _quick_summary(tmp_path, "ride")
     for text in ("| passive | 0.000 |", "| lqr | 1.000 |", "ISO 8608 roads", "Events drawn",
                  "Bound on the ISO cells", "contact loss [% time]", "(v0 policy)"):  # fmt: skip
         assert text in summary, text
@@ -42,16 +47,14 @@ def test_a_quick_track_run_writes_its_tables(tmp_path, capsys):
 
 
 def test_the_sensors_track_runs_lqg_and_full_state_lqr_on_the_same_roads(tmp_path):
-    compare.main(["--quick", "--track", "sensors", "--envs", "QuarterCar", "--seeds", "1",
-                  "--workers", "1", "--out", str(tmp_path)])  # fmt: skip
-    summary = (tmp_path / "sensors" / "summary.md").read_text()
+    summary = _quick_summary(tmp_path, "sensors")
     for text in ("| passive | 0.000 |", "| lqg | 1.000 |", "| lqr (full state) |",
                  "H2 value of full-state LQR"):  # fmt: skip
         assert text in summary, text
+
+
 def test_a_quick_harsh_run_reports_what_binds_and_the_clairvoyant(tmp_path):
-    compare.main(["--quick", "--track", "harsh", "--envs", "QuarterCar", "--seeds", "1",
-                  "--workers", "1", "--out", str(tmp_path)])  # fmt: skip
-    summary = (tmp_path / "harsh" / "summary.md").read_text()
+    summary = _quick_summary(tmp_path, "harsh")
     for text in ("| mpc | 1.000 |", "| clairvoyant (best found) |", "What binds",
                  "event steps at the force limit", "Cost / passive per scenario",
                  "Against LQR, seed-paired", "The room left for learning",
@@ -61,9 +64,7 @@ def test_a_quick_harsh_run_reports_what_binds_and_the_clairvoyant(tmp_path):
 
 
 def test_a_quick_semi_active_run_reports_the_room_left_to_the_clairvoyant(tmp_path):
-    compare.main(["--quick", "--track", "semi_active", "--envs", "QuarterCar", "--seeds", "1",
-                  "--workers", "1", "--out", str(tmp_path)])  # fmt: skip
-    summary = (tmp_path / "semi_active" / "summary.md").read_text()
+    summary = _quick_summary(tmp_path, "semi_active")
     for text in ("| lqr_clipped | 1.000 |", "| semi_mpc |", "| skyhook_on_off |",
                  "| clairvoyant (best found) |", "Cost / passive per scenario",
                  "The room left for learning: lqr_clipped - clairvoyant (best found)",

@@ -90,8 +90,11 @@ def passive_pass_times(env_id: str, repeats: int = 3) -> dict[str, float]:
     """Wall time [s] of the passive normaliser per episode: the compiled pass
     (``reward_normalization="passive"``) and the wrapper's (a copy of the env stepped with zero
     actions from Python, :func:`~macpherson_gym.wrappers.passive_episode_cost`), best of
-    ``repeats``; both give the same number."""
+    ``repeats`` after one unmeasured call (``throughput_cases.best_time``); both give the same
+    number."""
     from macpherson_gym.wrappers import passive_episode_cost
+
+    from .throughput_cases import best_time
 
     env = gym.make(env_id, reward_normalization="passive")
     env.reset(seed=0)
@@ -100,15 +103,7 @@ def passive_pass_times(env_id: str, repeats: int = 3) -> dict[str, float]:
     batch = env.unwrapped.batch
     times = {"compiled pass": lambda: batch.run_passive([0]),
              "wrapper (copy, Python steps)": lambda: passive_episode_cost(plain)}  # fmt: skip
-    out = {}
-    for name, run in times.items():
-        best = np.inf
-        for _ in range(repeats):
-            start = time.perf_counter()
-            run()
-            best = min(best, time.perf_counter() - start)
-        out[name] = best
-    return out
+    return {name: best_time(run, 1, repeats) for name, run in times.items()}
 
 
 def ppo_rates(env_id: str, n_envs: int, timesteps: int) -> dict[str, float]:

@@ -181,7 +181,8 @@ class SuspensionEnv(gym.Env):
             self._active = False  # the episode is over: step() now needs reset()
             penalty = -self.weights.failure
             info = {"failure": self.batch.failure_reason(0), "reward_terms": {"failure": penalty}}
-            return self._last_obs, self._relative(penalty, info), True, truncated, info
+            reward = self._relative(penalty, info) if self._passive else penalty
+            return self._last_obs, reward, True, truncated, info
         values = self._info_row.tolist()  # (zips of lengths fixed by the config: not strict)
         info = dict(zip(self._info_keys, self._pick_info(values)))  # noqa: B905
         info["reward_terms"] = dict(zip(TERMS, values[TERM_COLUMNS]))  # noqa: B905
@@ -195,9 +196,8 @@ class SuspensionEnv(gym.Env):
         return self._observation(), reward, False, truncated, info
 
     def _relative(self, reward: float, info: dict[str, Any]) -> float:
-        """``reward``, divided by the passive car's cost with ``reward_normalization``."""
-        if not self._passive:
-            return reward
+        """``reward`` divided by the passive car's cost (``reward_normalization="passive"``),
+        which ``info`` gets too."""
         info["passive_cost"] = cost = float(self.batch.passive_cost[0])
         return reward / cost
 
